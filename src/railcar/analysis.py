@@ -1,0 +1,281 @@
+"""Analysis of a plant: modes, invariant zeros, Markov parameters and relative degree, PBH tests.
+
+Numerical care: every rank or zero decision is made on a *balanced* system
+(diagonal similarity from LAPACK's ``gebal``, which leaves eigenvalues, zeros
+and Markov parameters unchanged) with tolerances that are relative and named
+below. No Kalman rank test is used: on a 34-state model in SI units the
+controllability matrix spans dozens of orders of magnitude and its numerical
+rank is meaningless.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.linalg
+
+from .errors import RelativeDegreeError
+from .model import DOF_NAMES, N_DOF
+from .plant import RailcarPlant
+
+#: Machine precision of float64.
+EPS = float(np.finfo(float).eps)
+
+#: A Markov parameter entry is taken as zero when it is below this multiple of
+#: the floating-point rounding bound ``n eps (|C| |A|^(k-1) |B|)_ij`` of its own
+#: computation: structural zeros sit at or below that bound, physical terms far above.
+MARKOV_ROUNDING_FACTOR = 1.0e3
+
+#: H_rho is called singular when its condition number, after row and column
+#: equilibration, exceeds this (about 1e4 times the reciprocal of machine precision).
+SINGULAR_CONDITION = 1.0e12
+
+#: PBH: a mode is uncontrollable (unobservable) when the smallest singular value
+#: of [lambda I - A, B] (of [lambda I - A; C]) on the balanced, input/output-normalised
+#: system is below this fraction of the matrix's norm. Rounding puts a truly rank
+#: deficient pencil near n eps ~ 1e-14; the weakest genuine modes of the railcar sit
+#: many orders above this threshold (see ``controllability_margin``).
+PBH_RTOL = 1.0e-10
+
+#: A zero (eigenvalue) is counted as being in the closed right half plane when its
+#: real part exceeds ``-ZERO_REAL_RTOL * max(1, |z|)``; this guards the decision against
+#: the rounding of the zeros themselves (their accuracy is about sqrt(eps) |z| at worst).
+ZERO_REAL_RTOL = 1.0e-8
+
+
+# --------------------------------------------------------------------------- balancing
+def balance_state_space(A: np.ndarray, B: np.ndarray, C: np.ndarray
+                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Diagonal similarity ``T`` (a vector) balancing A; returns ``T^-1 A T, T^-1 B, C T, T``.
+
+    The scaling factors are powers of two, so the transformation is exact.
+    """
+    _, (scale, _) = scipy.linalg.matrix_balance(A, permute=False, separate=True)
+    A_b = A * scale[np.newaxis, :] / scale[:, np.newaxis]
+    return A_b, B / scale[:, np.newaxis], C * scale[np.newaxis, :], scale
+
+
+def _normalise_columns(matrix: np.ndarray) -> np.ndarray:
+    norms = np.linalg.norm(matrix, axis=0)
+    return matrix / np.where(norms > 0, norms, 1.0)
+
+
+# --------------------------------------------------------------------------- modes
+@dataclass(frozen=True)
+class Mode:
+    """One eigenvalue of A with its frequency, damping ratio and dominant degrees of freedom.
+
+    ``energy_shares`` is the share of each DOF in the mode's mass-weighted
+    amplitude ``m_i |phi_i|^2`` (kinetic energy distribution), so that metres
+    and radians are compared in joules, not in their own units.
+    """
+
+    eigenvalue: complex
+    frequency_hz: float
+    damping_ratio: float
+    energy_shares: dict[str, float] = field(repr=False)
+
+    @property
+    def dominant_dofs(self) -> list[str]:
+        """DOFs holding at least 10 % of the mode's kinetic energy, largest first."""
+        ranked = sorted(self.energy_shares.items(), key=lambda item: -item[1])
+        return [name for name, share in ranked if share >= 0.10] or [ranked[0][0]]
+
+    @property
+    def stable(self) -> bool:
+        return self.eigenvalue.real < 0.0
+
+
+def _mode_from_eigenpair(eigenvalue: complex, vector: np.ndarray, masses: np.ndarray) -> Mode:
+    displacement = vector[:N_DOF]
+    weights = masses * np.abs(displacement) ** 2
+    total = weights.sum()
+    shares = weights / total if total > 0 else np.full(N_DOF, 1.0 / N_DOF)
+    magnitude = abs(eigenvalue)
+    damping = -eigenvalue.real / magnitude if magnitude > 0 else 1.0
+    return Mode(complex(eigenvalue), abs(eigenvalue.imag) / (2 * np.pi), float(damping),
+                {name: float(s) for name, s in zip(DOF_NAMES, shares, strict=True)})
+
+
+def modal_analysis(plant: RailcarPlant) -> list[Mode]:
+    """All 34 modes of the plant, oscillatory ones once per conjugate pair included twice,
+    sorted by decreasing real part (least stable first)."""
+    eigenvalues, vectors = scipy.linalg.eig(plant.A)
+    masses = np.diag(plant.model.mass)
+    modes = [_mode_from_eigenpair(eigenvalues[i], vectors[:, i], masses)
+             for i in range(len(eigenvalues))]
+    return sorted(modes, key=lambda mode: (-mode.eigenvalue.real, -mode.eigenvalue.imag))
+
+
+def least_stable_mode(plant: RailcarPlant) -> Mode:
+    """The mode with the largest real part (the upper one of a conjugate pair)."""
+    return modal_analysis(plant)[0]
+
+
+def max_real_eigenvalue(A: np.ndarray) -> float:
+    """Largest real part of the eigenvalues of A (the stability margin, negative when stable)."""
+    return float(np.max(np.linalg.eigvals(A).real))
+
+
+# --------------------------------------------------------------------------- zeros
+def transmission_zeros(A: np.ndarray, B: np.ndarray, C: np.ndarray,
+                       D: np.ndarray | None = None) -> np.ndarray:
+    """Invariant zeros of (A, B, C, D), by slycot ``ab08nd`` through python-control,
+    computed on the balanced system."""
+    import control
+
+    A_b, B_b, C_b, _ = balance_state_space(A, B, C)
+    if D is None:
+        D = np.zeros((C.shape[0], B.shape[1]))
+    return np.asarray(control.ss(A_b, B_b, C_b, D).zeros(), dtype=complex)
+
+
+def invariant_zeros(plant: RailcarPlant) -> np.ndarray:
+    """Invariant zeros from the actuator forces to the measured outputs."""
+    return transmission_zeros(plant.A, plant.B, plant.C)
+
+
+def in_open_left_half_plane(values: np.ndarray) -> bool:
+    """True when every value has a real part safely below zero (see :data:`ZERO_REAL_RTOL`)."""
+    values = np.asarray(values)
+    return bool(np.all(values.real < -ZERO_REAL_RTOL * np.maximum(1.0, np.abs(values))))
+
+
+def is_minimum_phase(plant: RailcarPlant) -> bool:
+    """True when every invariant zero lies in the open left half plane."""
+    return in_open_left_half_plane(invariant_zeros(plant))
+
+
+# --------------------------------------------------------------------------- Markov parameters
+def markov_parameters(A: np.ndarray, B: np.ndarray, C: np.ndarray, count: int
+                      ) -> tuple[list[np.ndarray], list[np.ndarray]]:
+    """Markov parameters ``H_k = C A^(k-1) B`` for k = 1..count and their rounding bounds.
+
+    The bound for H_k is ``n eps |C| |A|^(k-1) |B|`` (elementwise), the standard
+    a-priori bound of the floating-point error of the product. Both are computed
+    on the balanced system, where the products are best conditioned.
+    """
+    A_b, B_b, C_b, _ = balance_state_space(A, B, C)
+    n = A.shape[0]
+    parameters, bounds = [], []
+    power_B, power_abs_B = B_b.copy(), np.abs(B_b)
+    abs_A, abs_C = np.abs(A_b), np.abs(C_b)
+    for _ in range(count):
+        parameters.append(C_b @ power_B)
+        bounds.append(n * EPS * (abs_C @ power_abs_B))
+        power_B, power_abs_B = A_b @ power_B, abs_A @ power_abs_B
+    return parameters, bounds
+
+
+@dataclass(frozen=True)
+class RelativeDegree:
+    """MIMO relative degree from the Markov parameters (the paper's assumption (iii)).
+
+    ``row_degrees[i]`` is the first k for which row i of H_k is non-zero.
+    ``rho`` is their common value when they agree (``uniform``), else ``None``.
+    ``markov_parameter`` is H_rho (``None`` when not uniform). ``markov_norms``
+    lists ||H_k|| for k = 1 .. max(row_degrees) and ``rounding_bounds`` the
+    rounding bound of each, so a user can see how far from zero each lies.
+    """
+
+    rho: int | None
+    row_degrees: tuple[int, ...]
+    markov_parameter: np.ndarray | None
+    condition_number: float
+    markov_norms: tuple[float, ...]
+    rounding_bounds: tuple[float, ...]
+
+    @property
+    def uniform(self) -> bool:
+        return self.rho is not None
+
+    @property
+    def invertible(self) -> bool:
+        return self.uniform and self.condition_number < SINGULAR_CONDITION
+
+    def require(self) -> RelativeDegree:
+        """Return self, or raise :class:`RelativeDegreeError` unless rho is uniform and H_rho invertible."""
+        if not self.uniform:
+            raise RelativeDegreeError(
+                f"non-uniform relative degree: the output rows reach their first non-zero Markov "
+                f"parameter at k = {list(self.row_degrees)}; the paper's design needs one rho for all rows")
+        if not self.invertible:
+            raise RelativeDegreeError(
+                f"H_{self.rho} = C A^{self.rho - 1} B is singular (condition number "
+                f"{self.condition_number:.3g} >= {SINGULAR_CONDITION:.0e}); assumption (iii) fails")
+        return self
+
+
+def _equilibrated_condition(matrix: np.ndarray) -> float:
+    rows = np.max(np.abs(matrix), axis=1)
+    if np.any(rows == 0):
+        return float("inf")
+    scaled = matrix / rows[:, np.newaxis]
+    cols = np.max(np.abs(scaled), axis=0)
+    if np.any(cols == 0):
+        return float("inf")
+    return float(np.linalg.cond(scaled / cols[np.newaxis, :]))
+
+
+def relative_degree_of(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> RelativeDegree:
+    """Relative degree of (A, B, C) with the scale-aware zero test of :func:`markov_parameters`."""
+    n = A.shape[0]
+    parameters, bounds = markov_parameters(A, B, C, n)
+    row_degrees = []
+    for row in range(C.shape[0]):
+        degree = next((k + 1 for k in range(n) if np.any(
+            np.abs(parameters[k][row]) > MARKOV_ROUNDING_FACTOR * bounds[k][row])), None)
+        if degree is None:
+            raise RelativeDegreeError(
+                f"output {row} has all {n} Markov parameters zero: it is not affected by the inputs")
+        row_degrees.append(degree)
+    highest = max(row_degrees)
+    uniform = len(set(row_degrees)) == 1
+    H = parameters[highest - 1] if uniform else None
+    condition = _equilibrated_condition(H) if H is not None and H.shape[0] == H.shape[1] else float("inf")
+    return RelativeDegree(rho=highest if uniform else None, row_degrees=tuple(row_degrees),
+                          markov_parameter=H, condition_number=condition,
+                          markov_norms=tuple(float(np.linalg.norm(parameters[k])) for k in range(highest)),
+                          rounding_bounds=tuple(float(np.linalg.norm(bounds[k])) for k in range(highest)))
+
+
+def relative_degree(plant: RailcarPlant) -> RelativeDegree:
+    """Relative degree of the plant from the actuator forces to the measured outputs."""
+    return relative_degree_of(plant.A, plant.B, plant.C)
+
+
+# --------------------------------------------------------------------------- PBH tests
+def controllability_margin(A: np.ndarray, B: np.ndarray) -> tuple[float, complex]:
+    """Smallest relative PBH singular value over the eigenvalues of A, and where it occurs.
+
+    For each eigenvalue lambda of the balanced A, ``sigma_min([lambda I - A, B]) /
+    ||[lambda I - A, B]||_2`` with the columns of B normalised. Zero means an
+    uncontrollable mode.
+    """
+    A_b, B_b, _, _ = balance_state_space(A, B, np.zeros((1, A.shape[0])))
+    B_b = _normalise_columns(B_b)
+    n = A.shape[0]
+    worst, where = np.inf, 0j
+    for eigenvalue in np.linalg.eigvals(A_b):
+        pencil = np.hstack([eigenvalue * np.eye(n) - A_b, B_b])
+        singular_values = np.linalg.svd(pencil, compute_uv=False)
+        ratio = singular_values[-1] / singular_values[0]
+        if ratio < worst:
+            worst, where = ratio, complex(eigenvalue)
+    return float(worst), where
+
+
+def observability_margin(A: np.ndarray, C: np.ndarray) -> tuple[float, complex]:
+    """PBH observability margin: the controllability margin of the dual pair (A^T, C^T)."""
+    return controllability_margin(A.T, C.T)
+
+
+def is_controllable(plant: RailcarPlant) -> bool:
+    """Scaled PBH controllability of (A, B) (see :data:`PBH_RTOL`)."""
+    return controllability_margin(plant.A, plant.B)[0] > PBH_RTOL
+
+
+def is_observable(plant: RailcarPlant) -> bool:
+    """Scaled PBH observability of (A, C) (see :data:`PBH_RTOL`)."""
+    return observability_margin(plant.A, plant.C)[0] > PBH_RTOL

@@ -1,0 +1,1 @@
+"""Bundled vehicle parameter files (TOML, SI units, each value with its source)."""
