@@ -25,11 +25,12 @@ linear theory as in the paper, with f_11 and f_22 in place of F_0):
 * gravitational stiffness:            ``-F_u (y_i - y_t_i)``
 
 and the paper's gravitational roll terms (car roll ``M_c g / 2 (2 y_c - y_b1 - y_b2)``,
-bogie roll ``M_c g / 2 (y_c - y_b) + M_b g / 2 (2 y_b - y_w,front - y_w,rear)``).
+bogie roll ``M_c g / 2 (y_c +- L alpha_c - y_b) + M_b g / 2 (2 y_b - y_w,front - y_w,rear)``, the
+``+- L alpha_c`` added to the print so that a rigid yaw of the whole vehicle rolls nothing).
 
 The equations of motion are
 
-    M q_dd + (C_s + C_v / v) q_d + (K_s + K_c + K_g) q = E_u u + E_d d + E_t y_t
+    M q_dd + (C_s + C_v / v) q_d + (K_s + K_wr + K_g) q = E_u u + E_d d + E_t y_t
 
 with ``u`` the actuator force on each wheelset, ``d`` a disturbance force in
 the same place (matched, the paper's chi = B g) and ``y_t`` the track's lateral
@@ -228,14 +229,17 @@ class LateralModel:
     """Second-order matrices of the 17-DOF model, independent of speed except through ``1 / v``.
 
     ``M q_dd + (damping_suspension + damping_creep_per_speed / v) q_d
-    + (stiffness_suspension + stiffness_creep + stiffness_gravity) q
+    + (stiffness_suspension + stiffness_wheel_rail + stiffness_gravity) q
     = actuator_force_input u + disturbance_force_input d + track_input y_t``.
+
+    ``stiffness_wheel_rail`` holds the creep coupling and the gravitational stiffness F_u
+    (forces relative to the track); ``stiffness_gravity`` the paper's gravitational roll terms.
     """
 
     mass: np.ndarray
     stiffness_suspension: np.ndarray
     damping_suspension: np.ndarray
-    stiffness_creep: np.ndarray
+    stiffness_wheel_rail: np.ndarray
     damping_creep_per_speed: np.ndarray
     stiffness_gravity: np.ndarray
     actuator_force_input: np.ndarray
@@ -247,8 +251,8 @@ class LateralModel:
         return self.damping_suspension + self.damping_creep_per_speed / speed_m_s
 
     def stiffness(self) -> np.ndarray:
-        """Total stiffness matrix: suspension, creep coupling and gravity (not symmetric)."""
-        return self.stiffness_suspension + self.stiffness_creep + self.stiffness_gravity
+        """Total stiffness matrix: suspension, wheel-rail and gravity roll terms (not symmetric)."""
+        return self.stiffness_suspension + self.stiffness_wheel_rail + self.stiffness_gravity
 
 
 def mass_matrix(params: VehicleParameters) -> np.ndarray:
@@ -278,7 +282,7 @@ def assemble_lateral_model(params: VehicleParameters) -> LateralModel:
     """All matrices of the 17-DOF model for one vehicle (see the module docstring)."""
     p = params
     stiffness_suspension, damping_suspension = suspension_matrices(p)
-    stiffness_creep = np.zeros((N_DOF, N_DOF))
+    stiffness_wheel_rail = np.zeros((N_DOF, N_DOF))
     damping_creep_per_speed = np.zeros((N_DOF, N_DOF))
     stiffness_gravity = np.zeros((N_DOF, N_DOF))
     actuator = np.zeros((N_DOF, len(WHEELSETS)))
@@ -287,10 +291,10 @@ def assemble_lateral_model(params: VehicleParameters) -> LateralModel:
     for column, w in enumerate(WHEELSETS):
         y, alpha = DOF_INDEX[f"y_{w}"], DOF_INDEX[f"alpha_{w}"]
         damping_creep_per_speed[y, y] = 2.0 * p.f_22
-        stiffness_creep[y, alpha] = -2.0 * p.f_22
+        stiffness_wheel_rail[y, alpha] = -2.0 * p.f_22
         damping_creep_per_speed[alpha, alpha] = 2.0 * p.f_11 * p.s**2
-        stiffness_creep[alpha, y] = yaw_creep_stiffness
-        stiffness_gravity[y, y] = p.F_u
+        stiffness_wheel_rail[alpha, y] = yaw_creep_stiffness
+        stiffness_wheel_rail[y, y] = p.F_u
         actuator[y, column] = 1.0
         track[y, column] = p.F_u
         track[alpha, column] = yaw_creep_stiffness
@@ -299,10 +303,15 @@ def assemble_lateral_model(params: VehicleParameters) -> LateralModel:
     bogie_weight_per_wheelset = p.M_b * p.g / 2.0
     theta_c, y_c = DOF_INDEX["theta_c"], DOF_INDEX["y_c"]
     stiffness_gravity[theta_c, y_c] += 2.0 * car_weight_per_bogie
+    alpha_c = DOF_INDEX["alpha_c"]
+    bodies = vehicle_bodies(p)
     for bogie in BOGIES:
         theta_b, y_b = DOF_INDEX[f"theta_{bogie}"], DOF_INDEX[f"y_{bogie}"]
         stiffness_gravity[theta_c, y_b] -= car_weight_per_bogie
+        # The car's lateral displacement above the bogie centre is y_c + x_bogie alpha_c (the print
+        # has y_c alone, which would make a rigid yaw of the whole vehicle roll the bogies).
         stiffness_gravity[theta_b, y_c] += car_weight_per_bogie
+        stiffness_gravity[theta_b, alpha_c] += car_weight_per_bogie * bodies[bogie].x_position
         stiffness_gravity[theta_b, y_b] += -car_weight_per_bogie + 2.0 * bogie_weight_per_wheelset
         for w in BOGIE_WHEELSETS[bogie]:
             stiffness_gravity[theta_b, DOF_INDEX[f"y_{w}"]] -= bogie_weight_per_wheelset
@@ -311,7 +320,7 @@ def assemble_lateral_model(params: VehicleParameters) -> LateralModel:
         mass=mass_matrix(p),
         stiffness_suspension=stiffness_suspension,
         damping_suspension=damping_suspension,
-        stiffness_creep=stiffness_creep,
+        stiffness_wheel_rail=stiffness_wheel_rail,
         damping_creep_per_speed=damping_creep_per_speed,
         stiffness_gravity=stiffness_gravity,
         actuator_force_input=actuator,

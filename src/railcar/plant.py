@@ -155,7 +155,7 @@ class RailcarPlant:
         """A python-control ``StateSpace`` carrying the state, input and output names.
 
         ``inputs`` is a list of input groups; ``outputs`` is ``measured``,
-        ``performance`` or ``all`` (measured outputs first).
+        ``performance`` or ``all`` (measured outputs first, named ``measured_<signal>``).
         """
         import control
 
@@ -169,12 +169,13 @@ class RailcarPlant:
         elif outputs == "all":
             C = np.vstack([self.C, self.C_performance])
             D = np.vstack([measured_D, self.performance_feedthrough(inputs)])
-            output_names = self.output_names + self.performance_names
+            # Measured and performance outputs share DOF names (y_1 ...): keep them distinct.
+            output_names = tuple(f"measured_{name}" for name in self.output_names) + self.performance_names
         else:
             raise ValueError(f"outputs must be 'measured', 'performance' or 'all', got {outputs!r}")
         return control.ss(self.A, B, C, D, states=list(self.state_names),
                           inputs=list(input_names), outputs=list(output_names),
-                          name=f"railcar_{self.sensors.name}_{self.speed_m_s:g}mps")
+                          name=f"railcar_{self.sensors.name}")
 
 
 def build_plant(params: VehicleParameters, speed_m_s: float,

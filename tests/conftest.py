@@ -1,0 +1,33 @@
+"""Shared fixtures: the default vehicle and vehicles with distinct random parameters."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from railcar.parameters import PARAMETER_NAMES, VehicleParameters
+
+
+def random_vehicle(seed: int) -> VehicleParameters:
+    """A vehicle whose every parameter is a distinct random positive number.
+
+    Values are drawn on a log scale so that no two coefficients coincide and none is
+    negligible; only the geometry constraints (l < L, a < L) shape the draw.
+    """
+    rng = np.random.default_rng(seed)
+    values = {name: float(10 ** rng.uniform(-0.5, 1.5)) for name in PARAMETER_NAMES}
+    values["L"] = float(rng.uniform(40.0, 60.0))
+    values["l"] = float(rng.uniform(1.0, 3.0))
+    values["a"] = float(rng.uniform(0.3, 0.9))
+    assert len(set(values.values())) == len(values)
+    return VehicleParameters.from_mapping(values, name=f"random{seed}")
+
+
+@pytest.fixture(scope="session")
+def default_vehicle() -> VehicleParameters:
+    return VehicleParameters.default()
+
+
+@pytest.fixture(params=[1, 2, 3])
+def random_params(request) -> VehicleParameters:
+    return random_vehicle(request.param)
