@@ -65,7 +65,8 @@ def restoring_forces(p, q: np.ndarray, qd: np.ndarray, v: float) -> np.ndarray:
         out[IDX[yb]] = (
             2 * p.K_y * (2 * Y(tb) * p.h_5 + 2 * Y(yb) - Y(yf) - Y(yr))
             + 2 * p.C_y * (2 * Y(tb, 1) * p.h_5 + 2 * Y(yb, 1) - Y(yf, 1) - Y(yr, 1))
-            - 4 * p.K_by * (Y("y_c") + Y("theta_c") * p.h_1 - Y(yb) + Y(tb) * p.h_2 + side * Y("alpha_c") * p.L)
+            - 4 * p.K_by * (Y("y_c") + Y("theta_c") * p.h_1 - Y(yb) + Y(tb) * p.h_2
+                            + side * Y("alpha_c") * p.L)
             - 4 * p.C_by * (Y("y_c", 1) + Y("theta_c", 1) * p.h_3 - Y(yb, 1) + Y(tb, 1) * p.h_4
                             + side * Y("alpha_c", 1) * p.L))
         # Bogie yaw. corrected (yaw sign): (y_rear - y_front + 2 alpha_b l) l.

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 from paper_equations import paper_matrices
@@ -124,7 +126,7 @@ def test_rigid_body_modes_where_suspension_is_removed(default_vehicle):
 
 # ---------------------------------------------------------------- kinematic hunting
 WHEELSET_DOFS = tuple(name for name in DOF_NAMES if name[-1] in "1234" and "_b" not in name)
-BOGIE_GROUP_DOFS = WHEELSET_DOFS + ("y_b1", "alpha_b1", "theta_b1", "y_b2", "alpha_b2", "theta_b2")
+BOGIE_GROUP_DOFS = (*WHEELSET_DOFS, "y_b1", "alpha_b1", "theta_b1", "y_b2", "alpha_b2", "theta_b2")
 
 
 def kinematic_frequency(plant, dofs):
@@ -152,7 +154,7 @@ def test_free_wheelset_tends_to_klingel_frequency(default_vehicle, speed):
         free = without(p, SUSPENSION_PARAMETERS, f_11=creep, f_22=creep, F_u=0.0, g=1e-12)
         omega = kinematic_frequency(build_plant(free, speed), WHEELSET_DOFS)
         errors.append(abs(omega - klingel) / klingel)
-    assert all(later < earlier for earlier, later in zip(errors, errors[1:], strict=False))
+    assert all(later < earlier for earlier, later in itertools.pairwise(errors))
     assert errors[-1] < 1e-3
 
 
