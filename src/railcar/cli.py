@@ -26,7 +26,7 @@ from .analysis import (
     relative_degree,
 )
 from .errors import RailcarError, SpeedError
-from .export import EXPORT_FORMATS, export_plant
+from .export import EXPORT_FORMATS, export_controller, export_plant
 from .parameters import VehicleParameters, load_vehicle
 from .plant import build_plant
 from .stability import critical_speed, speed_grid, stability_sweep
@@ -206,6 +206,107 @@ def export(speed: float, sensors: str, file_format: str, file: str, params: str 
     export_plant(plant, file, file_format)
     click.echo(f"wrote {file} ({file_format}, {plant.n_states} states, sensors {plant.sensors.name})",
                err=True)
+
+
+def _parse_poles(text: str | None) -> list[complex] | None:
+    if text is None:
+        return None
+    try:
+        return [complex(part.strip().replace(" ", "")) for part in text.split(",") if part.strip()]
+    except ValueError:
+        raise click.BadParameter(f"cannot read {text!r} as a comma list of numbers such as "
+                                 f"-10,-12 or -5+3j,-5-3j", param_hint="--sliding-poles") from None
+
+
+def _complex_list(values: np.ndarray) -> list[list[float]]:
+    return [[float(v.real), float(v.imag)] for v in values]
+
+
+@cli.command()
+@click.option("--speed", type=float, default=300.0, show_default=True, help="speed [km/h]")
+@click.option("--sensors", default="wheelset", show_default=True, help="wheelset, bogie or a comma list")
+@click.option("--eps", type=float, default=None, help="singular-perturbation parameter (default: chosen)")
+@click.option("--nu", type=int, default=None, help="controller order per channel (default rho)")
+@click.option("--rho", type=int, default=None,
+              help="design relative degree (default the plant's; larger neglects small Markov parameters)")
+@click.option("--sliding-poles", "sliding_poles", default=None, metavar="LIST",
+              help="rho sliding poles in rad/s, e.g. --sliding-poles=-10,-12 (default all -10)")
+@click.option("--boundary-layer", type=click.Choice(["repeated", "butterworth"]), default="butterworth",
+              show_default=True, help="boundary-layer polynomial roots (in p = eps s)")
+@click.option("--proceed", is_flag=True, help="design even if an assumption fails (reported as warnings)")
+@click.option("--export", "export_path", metavar="FILE", default=None, help="write the controller to FILE")
+@click.option("--format", "file_format", type=click.Choice(EXPORT_FORMATS), default="json", show_default=True)
+@click.option("--sample-rate", type=float, default=None, help="also export a discretisation at this rate [Hz]")
+@params_option
+@json_option
+def design(speed: float, sensors: str, eps: float | None, nu: int | None, rho: int | None,
+           sliding_poles: str | None, boundary_layer: str, proceed: bool, export_path: str | None,
+           file_format: str, sample_rate: float | None, params: str | None, as_json: bool) -> None:
+    """Design the paper's sliding-manifold output feedback (Theorem 1) for one sensor layout."""
+    from .design import SlidingManifoldDesigner, max_stable_eps
+
+    plant = build_plant(_vehicle(params), _speed_m_s(speed), sensors)
+    designer = SlidingManifoldDesigner(nu=nu, rho=rho, sliding_poles=_parse_poles(sliding_poles),
+                                       boundary_layer=boundary_layer, eps=eps, proceed=proceed)
+    controller = designer.design(plant)
+    scan_upper = 10.0
+    eps_0 = max_stable_eps(controller, upper=scan_upper)
+    slow, fast = controller.split_poles()
+    frequencies = np.logspace(-2, 4, 50)
+    realization_error = max(
+        float(np.linalg.norm(controller.realization.frequency_response(1j * w) - controller.fraction(1j * w), 2)
+              / np.linalg.norm(controller.fraction(1j * w), 2)) for w in frequencies)
+    payload = {
+        "vehicle": plant.params.name,
+        "speed_m_s": plant.speed_m_s,
+        "sensors": plant.sensors.name,
+        "outputs": list(plant.output_names),
+        "rho": controller.rho,
+        "nu": controller.nu,
+        "eps": controller.eps,
+        "eps_max_stable": eps_0 if eps_0 is not None and eps_0 < scan_upper else None,
+        "eps_max_stable_note": ("stable for every eps scanned up to 10" if eps_0 == scan_upper else
+                                "unstable as eps -> 0" if eps_0 is None else
+                                "largest eps with the closed loop stable on all of (0, eps]"),
+        "controller_order": controller.controller_order,
+        "closed_loop_order": plant.n_states + controller.controller_order,
+        "closed_loop_max_real_eigenvalue": controller.closed_loop_max_real_eigenvalue,
+        "time_scale_separation": controller.time_scale_separation,
+        "decentralised": controller.decentralised,
+        "H_rho": controller.H_rho.tolist(),
+        "sliding_roots": _complex_list(controller.sliding_roots),
+        "boundary_layer_roots": _complex_list(controller.boundary_layer_roots),
+        "slow_poles": _complex_list(slow),
+        "fast_poles": _complex_list(fast),
+        "realization": controller.realization.method,
+        "realization_max_relative_error": realization_error,
+        "neglected_markov": {str(k): v for k, v in controller.neglected_markov.items()},
+        "assumptions": controller.assumptions.as_dict(),
+        "warnings": list(controller.warnings),
+    }
+    if export_path is not None:
+        export_controller(controller, export_path, file_format, sample_rate)
+    if as_json:
+        _emit_json(payload)
+        return
+    click.echo(f"sliding-manifold controller for {plant.params.name} at {speed:g} km/h, sensors "
+               f"{plant.sensors.name} ({', '.join(plant.output_names)})")
+    click.echo(f"  rho = {controller.rho}, nu = {controller.nu}, eps = {controller.eps:.4g}, "
+               f"controller order {controller.controller_order}, "
+               f"{'decentralised' if controller.decentralised else 'fully coupled'}")
+    click.echo(f"  closed loop: largest real part {payload['closed_loop_max_real_eigenvalue']:.4f} 1/s, "
+               f"fast/slow separation {controller.time_scale_separation:.3g}; eps_0 = "
+               f"{payload['eps_max_stable'] if payload['eps_max_stable'] is not None else '-'} "
+               f"({payload['eps_max_stable_note']})")
+    click.echo(f"  realisation: {controller.realization.method}; largest relative error against "
+               f"D(eps s)^-1 N(s) at 50 frequencies {realization_error:.2e}")
+    click.echo("  assumptions:")
+    for name, check in payload["assumptions"].items():
+        click.echo(f"    {'pass' if check['passed'] else 'FAIL'}  {name}: {check['detail']}")
+    for warning in controller.warnings:
+        click.echo(f"  warning: {warning}")
+    if export_path is not None:
+        click.echo(f"wrote {export_path}")
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -47,3 +47,48 @@ class RelativeDegreeError(AnalysisError):
 
 class ExportError(RailcarError, OSError):
     """An export that cannot be written (unknown format, unwritable destination)."""
+
+
+class DesignError(RailcarError, ValueError):
+    """A controller design that cannot be carried out as asked."""
+
+
+class AssumptionError(DesignError):
+    """An assumption of the paper's Theorem 1 fails; ``check`` is the failed :class:`AssumptionCheck`."""
+
+    def __init__(self, message: str, check: object = None) -> None:
+        super().__init__(message)
+        self.check = check
+
+
+class NotControllableError(AssumptionError):
+    """The plant is not controllable (Theorem 1 asks for a completely controllable plant)."""
+
+
+class NotObservableError(AssumptionError):
+    """The plant is not observable (Theorem 1 asks for a completely observable plant)."""
+
+
+class NonMinimumPhaseError(AssumptionError):
+    """Assumption (i): an invariant zero is not in the open left half plane."""
+
+
+class UnmatchedDisturbanceError(AssumptionError):
+    """Assumption (ii): the disturbance input is not in the range of B."""
+
+
+class SingularMarkovParameterError(AssumptionError):
+    """Assumption (iii): H_rho is singular, the relative degree is not uniform, or a lower
+    Markov parameter is not zero."""
+
+
+class OrderError(AssumptionError):
+    """nu < rho: the controller would not be proper."""
+
+
+class NotHurwitzError(AssumptionError):
+    """Conditions (10), (11), (14) or (12): a polynomial or W is not Hurwitz."""
+
+
+class UnstableDesignError(DesignError):
+    """The closed loop of the plant and the realised controller is not stable."""

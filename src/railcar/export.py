@@ -1,4 +1,4 @@
-"""Export of a plant to MATLAB ``.mat`` and JSON files, with every name and unit.
+"""Export of a plant or a controller to MATLAB ``.mat`` and JSON files, with every name and unit.
 
 Both formats hold the same content: the speed, the vehicle parameters, the
 matrices ``A``, ``B`` (control), ``B_disturbance``, ``B_track``, ``C`` (measured),
@@ -11,7 +11,7 @@ from __future__ import annotations
 import io
 import json
 import os
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import scipy.io
@@ -19,6 +19,9 @@ import scipy.io
 from .errors import ExportError
 from .files import write_bytes_atomically, write_text_atomically
 from .plant import SIGNAL_UNITS, RailcarPlant
+
+if TYPE_CHECKING:
+    from .design import SlidingManifoldController
 
 EXPORT_FORMATS = ("mat", "json")
 
@@ -49,28 +52,25 @@ def plant_to_dict(plant: RailcarPlant) -> dict[str, Any]:
     }
 
 
-def plant_to_json(plant: RailcarPlant) -> str:
-    """JSON text of :func:`plant_to_dict`."""
-    return json.dumps(plant_to_dict(plant), indent=1)
+def _to_mat_value(value: Any) -> Any:
+    """JSON-like data to what scipy.io.savemat writes well: arrays, cells of strings, structs."""
+    if isinstance(value, dict):
+        return {key: _to_mat_value(item) for key, item in value.items()}
+    if isinstance(value, list) and value and all(isinstance(item, str) for item in value):
+        return np.array(value, dtype=object)
+    if isinstance(value, list):
+        return np.asarray(value, dtype=float)
+    return value
 
 
-def _mat_bytes(plant: RailcarPlant) -> bytes:
-    data = plant_to_dict(plant)
-    content: dict[str, Any] = {name: np.asarray(getattr(plant, name)) for name in _MATRICES}
-    for key in ("state_names", "input_names", "disturbance_names", "track_names", "output_names",
-                "performance_names"):
-        content[key] = np.array(data[key], dtype=object)
-    content["speed_m_s"] = plant.speed_m_s
-    content["vehicle"] = plant.params.name
-    content["sensor_layout"] = plant.sensors.name
-    content["parameters"] = {k: float(v) for k, v in data["parameters"].items()}
+def _mat_bytes(data: dict[str, Any]) -> bytes:
+    content = {key: _to_mat_value(value) for key, value in data.items()}
     buffer = io.BytesIO()
     scipy.io.savemat(buffer, content, long_field_names=True, do_compression=True)
     return buffer.getvalue()
 
 
-def export_plant(plant: RailcarPlant, path: str | os.PathLike[str], file_format: str) -> None:
-    """Write the plant to ``path`` as ``mat`` or ``json``."""
+def _write(path: str | os.PathLike[str], file_format: str, data: dict[str, Any]) -> None:
     if file_format not in EXPORT_FORMATS:
         raise ExportError(f"unknown export format {file_format!r}; use one of {', '.join(EXPORT_FORMATS)}")
     folder = os.path.dirname(os.fspath(path)) or "."
@@ -78,8 +78,58 @@ def export_plant(plant: RailcarPlant, path: str | os.PathLike[str], file_format:
         raise ExportError(f"cannot write {os.fspath(path)!r}: folder {folder!r} does not exist")
     try:
         if file_format == "json":
-            write_text_atomically(path, plant_to_json(plant) + "\n")
+            write_text_atomically(path, json.dumps(data, indent=1) + "\n")
         else:
-            write_bytes_atomically(path, _mat_bytes(plant))
+            write_bytes_atomically(path, _mat_bytes(data))
     except OSError as exc:
         raise ExportError(f"cannot write {os.fspath(path)!r}: {exc.strerror or exc}") from None
+
+
+def export_plant(plant: RailcarPlant, path: str | os.PathLike[str], file_format: str) -> None:
+    """Write the plant to ``path`` as ``mat`` or ``json``."""
+    _write(path, file_format, plant_to_dict(plant))
+
+
+def controller_to_dict(controller: SlidingManifoldController, sample_rate_hz: float | None = None,
+                       method: str = "zoh") -> dict[str, Any]:
+    """The controller as plain data: design matrices, the fraction's coefficients and the
+    balanced realisation ``x_c_dot = A x_c + B sigma``, ``u = C x_c + D sigma``; with
+    ``sample_rate_hz`` also its discretisation (``zoh`` or ``bilinear``, scipy ``cont2discrete``)."""
+    realization = controller.realization
+    data: dict[str, Any] = {
+        "format": "railcar-controller-1",
+        "vehicle": controller.plant.params.name,
+        "speed_m_s": controller.plant.speed_m_s,
+        "sensor_layout": controller.plant.sensors.name,
+        "input_names": [f"sigma_{name}" for name in controller.plant.output_names],
+        "output_names": list(controller.plant.input_names),
+        "rho": controller.rho, "nu": controller.nu, "eps": controller.eps,
+        "H_rho": controller.H_rho.tolist(),
+        "D_coefficients": controller.D.tolist(),
+        "N_bar_coefficients": controller.N_bar.tolist(),
+        "N_coefficients": controller.N.tolist(),
+        "W": controller.W.tolist(),
+        "fraction": "u(s) = (sum_k D_k (eps s)^k, k >= 1)^-1 (sum_k N_k s^k) sigma(s)",
+        "A": realization.A.tolist(), "B": realization.B.tolist(),
+        "C": realization.C.tolist(), "D": realization.D.tolist(),
+        "realization": realization.method,
+    }
+    if sample_rate_hz is not None:
+        if not (np.isfinite(sample_rate_hz) and sample_rate_hz > 0):
+            raise ExportError(f"sample rate must be finite and positive, got {sample_rate_hz!r} Hz")
+        if method not in ("zoh", "bilinear"):
+            raise ExportError(f"unknown discretisation {method!r}; use 'zoh' or 'bilinear'")
+        import scipy.signal
+
+        dt = 1.0 / sample_rate_hz
+        Ad, Bd, Cd, Dd, _ = scipy.signal.cont2discrete(
+            (realization.A, realization.B, realization.C, realization.D), dt, method=method)
+        data["discrete"] = {"sample_time_s": dt, "method": method, "A": Ad.tolist(), "B": Bd.tolist(),
+                            "C": Cd.tolist(), "D": Dd.tolist()}
+    return data
+
+
+def export_controller(controller: SlidingManifoldController, path: str | os.PathLike[str],
+                      file_format: str, sample_rate_hz: float | None = None, method: str = "zoh") -> None:
+    """Write the controller (and optionally its discretisation) as ``mat`` or ``json``."""
+    _write(path, file_format, controller_to_dict(controller, sample_rate_hz, method))

@@ -1,0 +1,285 @@
+"""Left matrix fractions ``G(s) = D(tau s)^-1 N(s)`` and their state-space realisations.
+
+The paper's controller (equation (15)) is the left matrix fraction
+``C(s, eps) = D(eps s)^-1 N(s)``. No library provides polynomial matrices or matrix
+fractions, so this module does: coefficient storage, evaluation at complex s,
+poles, and a realisation that is checked against direct evaluation.
+
+Realisation (Kailath, *Linear Systems*, 1980, section 6.4, observer form of a
+left fraction). For ``D`` row reduced with row degrees ``k_i``, write
+``D(p) = S(p) D_hr + Psi(p) D_lr`` with ``S = diag(p^k_i)`` and ``Psi`` the block
+rows ``[p^(k_i - 1), ..., 1]``, and likewise ``N``. Then with the block shift
+``A_0`` and the selector ``C_0`` (``S C_0 = Psi (pI - A_0)``)::
+
+    D_inf = D_hr^-1 N_hr,  A = A_0 - D_lr D_hr^-1 C_0,  B = N_lr - D_lr D_inf,  C = D_hr^-1 C_0
+
+realises ``D(p)^-1 N(p)`` and is observable; it is minimal iff ``D`` and ``N``
+are left coprime (:meth:`LeftMatrixFraction.minimal_realization` removes the
+rest with slycot ``tb01pd``).
+
+Scaling. The fraction is realised in the scaled variable ``p = tau s`` (the
+controller's fast time), where ``D`` has coefficients of order one and the
+numerator ``N(p / tau)`` carries ``tau^-k``; the result is mapped back by
+``A = A_p / tau, B = B_p / tau``. So ``tau^nu`` and ``tau^-nu`` never meet in one
+product, and a final diagonal balancing (slycot ``tb01id``) evens out the rest.
+What cannot be removed is inherent in any state-space form: for a biproper
+fraction the feedthrough ``D_inf`` is ``O(tau^-nu)``, and evaluating
+``C (sI - A)^-1 B + D_inf`` where ``|G(j w)|`` is much smaller costs about
+``eps_machine |D_inf| / |G(j w)|`` of relative accuracy
+(:meth:`LeftMatrixFraction.evaluation_condition`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.linalg
+
+from .errors import RailcarError
+
+#: A leading row coefficient matrix whose reciprocal condition number is below this is
+#: treated as singular: the denominator is then not row reduced.
+ROW_REDUCED_RCOND = 1.0e-12
+
+#: Relative tolerance of the rank decisions in the minimal realisation (slycot tb01pd),
+#: applied to the balanced realisation.
+MINIMAL_REALIZATION_TOL = 1.0e-10
+
+
+class FractionError(RailcarError, ValueError):
+    """A matrix fraction that cannot be formed or realised (shapes, non-row-reduced denominator)."""
+
+
+def _as_coefficients(coefficients, name: str) -> np.ndarray:
+    array = np.asarray(coefficients, dtype=float)
+    if array.ndim == 2:
+        array = array[np.newaxis]
+    if array.ndim != 3:
+        raise FractionError(f"{name} must be a sequence of matrices (ascending powers), "
+                            f"got an array of shape {array.shape}")
+    if not np.all(np.isfinite(array)):
+        raise FractionError(f"{name} has non-finite coefficients")
+    return array
+
+
+def polynomial_matrix_value(coefficients: np.ndarray, s: complex) -> np.ndarray:
+    """``sum_k coefficients[k] s^k`` by Horner's rule."""
+    value = np.zeros(coefficients.shape[1:], dtype=complex)
+    for coefficient in coefficients[::-1]:
+        value = value * s + coefficient
+    return value
+
+
+def row_degrees(coefficients: np.ndarray) -> np.ndarray:
+    """Degree of each row of a polynomial matrix (-1 for a zero row)."""
+    degrees = np.full(coefficients.shape[1], -1)
+    for k in range(coefficients.shape[0]):
+        nonzero = np.any(coefficients[k] != 0, axis=1)
+        degrees[nonzero] = k
+    return degrees
+
+
+def determinant_roots(coefficients: np.ndarray) -> np.ndarray:
+    """Roots of ``det P(s)`` for a square polynomial matrix (ascending coefficients).
+
+    Finite generalised eigenvalues of the block companion pencil (scipy QZ), so the
+    leading coefficient may be singular; infinite eigenvalues are dropped.
+    """
+    P = _as_coefficients(coefficients, "polynomial matrix")
+    degree, r = P.shape[0] - 1, P.shape[1]
+    if degree == 0:
+        return np.zeros(0, dtype=complex)
+    companion = np.zeros((degree * r, degree * r))
+    companion[: (degree - 1) * r, r:] = np.eye((degree - 1) * r)
+    companion[(degree - 1) * r:, :] = -np.hstack(list(P[:degree]))
+    E = np.eye(degree * r)
+    E[(degree - 1) * r:, (degree - 1) * r:] = P[degree]
+    alpha, beta = scipy.linalg.eigvals(companion, E, homogeneous_eigvals=True)
+    finite = np.abs(beta) > 1e-12 * np.abs(alpha)
+    return alpha[finite] / beta[finite]
+
+
+@dataclass(frozen=True)
+class StateSpaceRealization:
+    """A state-space realisation ``(A, B, C, D)`` with a note on how it was obtained."""
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    method: str = ""
+
+    @property
+    def order(self) -> int:
+        return self.A.shape[0]
+
+    def frequency_response(self, s: complex) -> np.ndarray:
+        """``C (sI - A)^-1 B + D`` at one complex frequency."""
+        n = self.A.shape[0]
+        if n == 0:
+            return self.D.astype(complex)
+        return self.C @ np.linalg.solve(s * np.eye(n) - self.A, self.B) + self.D
+
+    def poles(self) -> np.ndarray:
+        return np.linalg.eigvals(self.A) if self.order else np.zeros(0, dtype=complex)
+
+    def to_statespace(self, inputs=None, outputs=None, name: str | None = None):
+        """A python-control ``StateSpace`` with the given signal names."""
+        import control
+
+        return control.ss(self.A, self.B, self.C, self.D, inputs=inputs, outputs=outputs, name=name)
+
+
+@dataclass(frozen=True)
+class LeftMatrixFraction:
+    """``G(s) = D(tau s)^-1 N(s)`` with ``D`` and ``N`` given by ascending coefficients.
+
+    ``denominator[k]`` multiplies ``(tau s)^k`` and ``numerator[k]`` multiplies ``s^k``;
+    both are arrays of shape ``(degree + 1, rows, columns)``. With ``tau = eps`` this is
+    the paper's equation (15), without folding ``eps^k`` into the coefficients.
+    """
+
+    denominator: np.ndarray
+    numerator: np.ndarray
+    time_scale: float = 1.0
+    _checked: bool = field(default=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        D = _as_coefficients(self.denominator, "denominator")
+        N = _as_coefficients(self.numerator, "numerator")
+        if D.shape[1] != D.shape[2]:
+            raise FractionError(f"denominator must be square, got {D.shape[1]}x{D.shape[2]}")
+        if N.shape[1] != D.shape[1]:
+            raise FractionError(f"numerator has {N.shape[1]} rows, denominator {D.shape[1]}")
+        if not (np.isfinite(self.time_scale) and self.time_scale > 0):
+            raise FractionError(f"time scale must be finite and positive, got {self.time_scale!r}")
+        object.__setattr__(self, "denominator", D)
+        object.__setattr__(self, "numerator", N)
+
+    # ----------------------------------------------------------------- shape
+    @property
+    def n_outputs(self) -> int:
+        return self.denominator.shape[1]
+
+    @property
+    def n_inputs(self) -> int:
+        return self.numerator.shape[2]
+
+    def denominator_value(self, s: complex) -> np.ndarray:
+        """``D(tau s)``."""
+        return polynomial_matrix_value(self.denominator, self.time_scale * s)
+
+    def numerator_value(self, s: complex) -> np.ndarray:
+        """``N(s)``."""
+        return polynomial_matrix_value(self.numerator, s)
+
+    def __call__(self, s: complex) -> np.ndarray:
+        """Direct evaluation ``D(tau s)^-1 N(s)`` at a complex frequency."""
+        return np.linalg.solve(self.denominator_value(s), self.numerator_value(s))
+
+    # ----------------------------------------------------------------- structure
+    def scaled_numerator(self) -> np.ndarray:
+        """Coefficients of ``N(p / tau)`` in the scaled variable ``p = tau s``."""
+        powers = self.time_scale ** -np.arange(self.numerator.shape[0], dtype=float)
+        return self.numerator * powers[:, np.newaxis, np.newaxis]
+
+    def _row_structure(self) -> tuple[np.ndarray, np.ndarray]:
+        degrees = row_degrees(self.denominator)
+        if np.any(degrees < 0):
+            raise FractionError("the denominator has a zero row: D(s) is singular")
+        leading = np.array([self.denominator[degrees[i], i] for i in range(self.n_outputs)])
+        rcond = 1.0 / np.linalg.cond(leading) if np.all(np.isfinite(leading)) else 0.0
+        if not rcond > ROW_REDUCED_RCOND:
+            raise FractionError(
+                f"the denominator is not row reduced (leading row coefficient matrix has "
+                f"reciprocal condition {rcond:.2e}); its determinant degree is below the sum of "
+                f"its row degrees {list(degrees)}")
+        return degrees, leading
+
+    def is_proper(self) -> bool:
+        """True when each numerator row has at most the degree of the denominator row."""
+        degrees, _ = self._row_structure()
+        return bool(np.all(row_degrees(self.numerator) <= degrees))
+
+    def poles(self) -> np.ndarray:
+        """Roots of ``det D(tau s)``: :func:`determinant_roots` of D, divided by tau."""
+        return determinant_roots(self.denominator) / self.time_scale
+
+    def evaluation_condition(self, s: complex) -> float:
+        """``||D_inf|| / ||G(s)||``: how much a state-space form must cancel at ``s``.
+
+        Any realisation evaluates ``G = D_inf + (strictly proper part)``; where this ratio
+        is large the two terms nearly cancel, and double precision gives at best
+        ``eps_machine`` times this ratio of relative accuracy.
+        """
+        degrees, leading = self._row_structure()
+        numerator = self.scaled_numerator()
+        padded = np.zeros((max(degrees.max(), numerator.shape[0] - 1) + 1,) + numerator.shape[1:])
+        padded[: numerator.shape[0]] = numerator
+        leading_numerator = np.array([padded[degrees[i], i] for i in range(self.n_outputs)])
+        feedthrough = np.linalg.solve(leading, leading_numerator)
+        return float(np.linalg.norm(feedthrough, 2) / np.linalg.norm(self(s), 2))
+
+    # ----------------------------------------------------------------- realisation
+    def realization(self, balance: bool = True) -> StateSpaceRealization:
+        """The observer-form realisation of the module docstring, of order ``sum(row degrees of D)``."""
+        if not self.is_proper():
+            raise FractionError("the fraction is not proper: a numerator row has a higher degree "
+                                "than the denominator row, so no state-space realisation exists")
+        degrees, leading = self._row_structure()
+        r, m = self.n_outputs, self.n_inputs
+        numerator = np.zeros((degrees.max() + 1, r, m))
+        scaled = self.scaled_numerator()
+        numerator[: scaled.shape[0]] = scaled[: degrees.max() + 1]
+        n = int(degrees.sum())
+        offsets = np.concatenate([[0], np.cumsum(degrees)])
+        leading_numerator = np.array([numerator[degrees[i], i] for i in range(r)])
+        A0, C0 = np.zeros((n, n)), np.zeros((r, n))
+        D_lr, N_lr = np.zeros((n, r)), np.zeros((n, m))
+        for i in range(r):
+            k, start = degrees[i], offsets[i]
+            if k == 0:
+                continue
+            A0[start:start + k - 1, start + 1:start + k] = np.eye(k - 1)
+            C0[i, start] = 1.0
+            for j in range(k):  # state j of block i goes with p^(k - 1 - j)
+                D_lr[start + j] = self.denominator[k - 1 - j, i]
+                N_lr[start + j] = numerator[k - 1 - j, i]
+        leading_inverse = np.linalg.inv(leading)
+        feedthrough = leading_inverse @ leading_numerator
+        A_p = A0 - D_lr @ leading_inverse @ C0
+        B_p = N_lr - D_lr @ feedthrough
+        C = leading_inverse @ C0
+        A, B = A_p / self.time_scale, B_p / self.time_scale
+        method = "observer form of the left fraction in p = tau s"
+        if balance and n > 0:
+            A, B, C = _balance(A, B, C)
+            method += ", balanced (slycot tb01id)"
+        return StateSpaceRealization(A, B, C, feedthrough, method)
+
+    def minimal_realization(self, tol: float = MINIMAL_REALIZATION_TOL) -> StateSpaceRealization:
+        """A minimal realisation: the observer form with its uncontrollable part removed (tb01pd).
+
+        The observer form is always observable, so only a common left factor of D and N
+        (a fraction that is not left coprime) makes it non-minimal.
+        """
+        full = self.realization(balance=True)
+        if full.order == 0:
+            return full
+        import slycot
+
+        n, m, p = full.order, full.B.shape[1], full.C.shape[0]
+        A, B, C, order = slycot.tb01pd(n, m, p, full.A.copy(), full.B.copy(), full.C.copy(),
+                                       job="M", equil="S", tol=tol)[:4]
+        return StateSpaceRealization(A[:order, :order], B[:order, :m], C[:p, :order], full.D.copy(),
+                                     full.method + ", minimal (slycot tb01pd)")
+
+
+def _balance(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Diagonal similarity balancing of the system matrix [A B; C 0] (slycot tb01id)."""
+    import slycot
+
+    n, m, p = A.shape[0], B.shape[1], C.shape[0]
+    result = slycot.tb01id(n, m, p, 10.0, A.copy(), B.copy(), C.copy(), job="A")
+    return result[1], result[2], result[3]
