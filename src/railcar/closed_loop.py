@@ -14,8 +14,8 @@ outputs the measured ``y``, the control forces ``u`` and the plant's performance
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Sequence
 
 import numpy as np
 
@@ -89,7 +89,7 @@ def close_loop(plant: RailcarPlant, controller: StateSpaceRealization) -> Closed
     r_in, r_out = Bc.shape[1], Cc.shape[0]
     if r_in != plant.n_outputs or r_out != plant.n_inputs:
         raise ValueError(f"controller is {r_out}x{r_in}, plant needs {plant.n_inputs}x{plant.n_outputs}")
-    n, nc = plant.n_states, Ac.shape[0]
+    _n, nc = plant.n_states, Ac.shape[0]
     C_y = plant.C
     A = np.block([[plant.A - plant.B @ Dc @ C_y, plant.B @ Cc], [-Bc @ C_y, Ac]])
     zeros_c = np.zeros((nc, plant.B.shape[1]))

@@ -215,7 +215,7 @@ class LeftMatrixFraction:
         """
         degrees, leading = self._row_structure()
         numerator = self.scaled_numerator()
-        padded = np.zeros((max(degrees.max(), numerator.shape[0] - 1) + 1,) + numerator.shape[1:])
+        padded = np.zeros((max(degrees.max(), numerator.shape[0] - 1) + 1, *numerator.shape[1:]))
         padded[: numerator.shape[0]] = numerator
         leading_numerator = np.array([padded[degrees[i], i] for i in range(self.n_outputs)])
         feedthrough = np.linalg.solve(leading, leading_numerator)

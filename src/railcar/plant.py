@@ -234,3 +234,44 @@ def build_plant(params: VehicleParameters, speed_m_s: float,
                         B_disturbance=B_disturbance, B_track=B_track, C=layout.output_matrix(),
                         C_performance=C_perf, D_performance_control=D_control,
                         D_performance_disturbance=D_disturbance, D_performance_track=D_track)
+
+
+@dataclass(frozen=True)
+class LinearPlant:
+    """Any square LTI plant ``x_dot = A x + B u + B_disturbance d``, ``y = C x``, with the
+    interface of :class:`RailcarPlant` that the controller design and the closed loop use.
+
+    For textbook checks of the design (chains of integrators, oscillators). ``B_disturbance``
+    defaults to ``B`` (a matched disturbance); there is no track input and no performance output.
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    B_disturbance: np.ndarray | None = None
+    name: str = "plant"
+
+    def __post_init__(self) -> None:
+        A, B, C = (np.atleast_2d(np.asarray(m, dtype=float)) for m in (self.A, self.B, self.C))
+        if A.shape[0] != A.shape[1] or B.shape[0] != A.shape[0] or C.shape[1] != A.shape[0]:
+            raise ValueError(f"inconsistent shapes A {A.shape}, B {B.shape}, C {C.shape}")
+        Bd = B.copy() if self.B_disturbance is None else np.atleast_2d(np.asarray(self.B_disturbance, float))
+        object.__setattr__(self, "A", A)
+        object.__setattr__(self, "B", B)
+        object.__setattr__(self, "C", C)
+        object.__setattr__(self, "B_disturbance", Bd)
+
+    n_states = property(lambda self: self.A.shape[0])
+    n_inputs = property(lambda self: self.B.shape[1])
+    n_outputs = property(lambda self: self.C.shape[0])
+    B_track = property(lambda self: np.zeros((self.A.shape[0], 0)))
+    C_performance = property(lambda self: np.zeros((0, self.A.shape[0])))
+    D_performance_control = property(lambda self: np.zeros((0, self.B.shape[1])))
+    D_performance_disturbance = property(lambda self: np.zeros((0, self.B_disturbance.shape[1])))
+    D_performance_track = property(lambda self: np.zeros((0, 0)))
+    state_names = property(lambda self: tuple(f"x_{i + 1}" for i in range(self.A.shape[0])))
+    input_names = property(lambda self: tuple(f"u_{i + 1}" for i in range(self.B.shape[1])))
+    output_names = property(lambda self: tuple(f"y_{i + 1}" for i in range(self.C.shape[0])))
+    disturbance_names = property(lambda self: tuple(f"d_{i + 1}" for i in range(self.B_disturbance.shape[1])))
+    track_names: tuple[str, ...] = ()
+    performance_names: tuple[str, ...] = ()
