@@ -310,3 +310,29 @@ def test_design_cli_errors(capsys):
     assert "nu >= rho" in capsys.readouterr().err
     assert main(["design", "--sliding-poles=abc"]) == 2
     assert "--sliding-poles" in capsys.readouterr().err
+
+
+def test_closed_loop_statespace_carries_names(plants):
+    controller = design_sliding_controller(plants["wheelset"])
+    system = controller.closed_loop.to_statespace(inputs=("disturbance", "track", "reference"),
+                                                  outputs=("measured", "control", "performance"))
+    assert system.nstates == 34 + 8
+    assert system.input_labels[:4] == ["d_1", "d_2", "d_3", "d_4"]
+    assert system.input_labels[-4:] == ["eta_y_1", "eta_y_2", "eta_y_3", "eta_y_4"]
+    assert system.output_labels[4:8] == ["u_1", "u_2", "u_3", "u_4"]
+    assert "car_lateral_acceleration" in system.output_labels
+    assert len(set(system.output_labels)) == system.noutputs
+    # Static check: a constant matched disturbance is rejected at the measured outputs (the
+    # controller integrates), with u = -d in steady state.
+    A, B, C, D, _, _ = controller.closed_loop.matrices(inputs=("disturbance",), outputs=("measured", "control"))
+    steady = C @ np.linalg.solve(-A, B) + D
+    assert np.allclose(steady[:4], 0.0, atol=1e-12)
+    assert np.allclose(steady[4:8], -np.eye(4), atol=1e-9)
+
+
+def test_package_docstring_example():
+    import doctest
+
+    import railcar
+
+    assert doctest.testmod(railcar).failed == 0
