@@ -309,6 +309,47 @@ def design(speed: float, sensors: str, eps: float | None, nu: int | None, rho: i
         click.echo(f"wrote {export_path}")
 
 
+@cli.command()
+@click.option("--out", "out_dir", default="reproduction", show_default=True, metavar="DIR",
+              help="folder for the figures, summary.json, timeseries.csv and report.md")
+@click.option("--speed", type=float, default=300.0, show_default=True, help="speed [km/h]")
+@click.option("--seed", type=int, default=0, show_default=True, help="seed of the random disturbance")
+@click.option("--duration", type=float, default=10.0, show_default=True, help="simulated time [s]")
+@click.option("--dt", type=float, default=1e-3, show_default=True, help="time step [s]")
+@click.option("--band", nargs=2, type=float, default=(0.5, 10.0), show_default=True, metavar="LOW HIGH",
+              help="disturbance band [Hz]")
+@click.option("--target-mm", type=float, default=5.0, show_default=True,
+              help="open-loop peak front wheelset displacement the disturbance is scaled to [mm]")
+@params_option
+@json_option
+def reproduce(out_dir: str, speed: float, seed: int, duration: float, dt: float, band: tuple[float, float],
+              target_mm: float, params: str | None, as_json: bool) -> None:
+    """The paper's experiment (Section 4): Figures 3 to 5, summary, time series and report."""
+    from .experiment import ExperimentConfig, run_paper_experiment, summary
+    from .report import write_reproduction
+
+    config = ExperimentConfig(speed_m_s=_speed_m_s(speed), seed=seed, duration=duration, dt=dt,
+                              band_hz=(band[0], band[1]), target_peak_displacement_m=target_mm * 1e-3)
+    result = run_paper_experiment(_vehicle(params), config)
+    written = write_reproduction(result, out_dir)
+    data = summary(result)
+    if as_json:
+        _emit_json({key: data[key] for key in ("speed_m_s", "seed")}
+                   | {run: {k: v for k, v in data[run].items() if k != "metrics"}
+                      for run in ("open_loop", "colocated", "non_colocated")}
+                   | {"files": [str(path) for path in written]})
+        return
+    click.echo(f"reproduced Section 4 on {result.params.name} at {speed:g} km/h, seed {seed}:")
+    for run in ("open_loop", "colocated", "non_colocated"):
+        entry = data[run]
+        force = entry["peak_control_force_n"]
+        click.echo(f"  {run:14s} front wheelset peak {entry['front_wheelset_peak_displacement_m'] * 1e3:8.4f} mm, "
+                   f"car lateral acceleration peak {entry['car_peak_lateral_acceleration_m_s2']:.4f} m/s^2 "
+                   f"(rms {entry['car_rms_lateral_acceleration_m_s2']:.4f})"
+                   + (f", peak force {force / 1e3:.2f} kN" if force is not None else ""))
+    click.echo(f"wrote {len(written)} files to {out_dir}: {', '.join(path.name for path in written)}")
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point: run the command, turning every input error into one line and exit status 2."""
     try:

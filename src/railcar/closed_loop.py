@@ -178,3 +178,66 @@ def equivalent_closed_loop_matrix(A: np.ndarray, B: np.ndarray, C: np.ndarray, D
             coefficient += N[k] @ markov[k - m - 1] * eps ** (-m)
         closed[last, n + m * r:n + (m + 1) * r] = -leading_inverse @ coefficient / eps
     return closed
+
+
+def _balanced_plant(plant):
+    from .analysis import balance_state_space
+
+    A, B, C, scale = balance_state_space(plant.A, plant.B, plant.C)
+    return A, B, C, scale
+
+
+def equivalent_closed_loop(plant, D: np.ndarray, N: np.ndarray, eps: float,
+                           derivative_rtol: float = 1e-9) -> ClosedLoop:
+    """The closed loop in the eps-robust coordinates of :func:`equivalent_closed_loop_matrix`,
+    with the same named inputs (``disturbance``, ``track``) and outputs (``measured``, ``control``,
+    ``performance``) as :func:`close_loop`, for simulation at small eps. ``eta`` is zero.
+
+    An input w enters the control law through ``Q_w(s) = sum_m s^m sum_(k>m) N_k C A^(k-m-1) B_w``
+    (the same expansion of ``N(s) y`` as for u). Inputs whose ``Q_w`` has terms in s would need
+    their own derivatives; they are left out of the result (a matched disturbance never has such
+    terms, since it enters like u). An input group is dropped when
+    ``||Q_w,m|| > derivative_rtol * ||Q_w,0||`` for some m >= 1.
+    """
+    A, B, C, scale = _balanced_plant(plant)
+    n, r = A.shape[0], B.shape[1]
+    nu, rho = D.shape[0] - 1, N.shape[0] - 1
+    closed = equivalent_closed_loop_matrix(A, B, C, D, N, eps)
+    size = closed.shape[0]
+    leading_inverse = np.linalg.inv(D[nu])
+    last = slice(n + (nu - 1) * r, n + nu * r)
+    groups = {"disturbance": plant.B_disturbance, "track": plant.B_track}
+    B_out: dict[str, np.ndarray] = {}
+    for group, B_w in groups.items():
+        B_w = B_w / scale[:, np.newaxis]
+        if B_w.shape[1] == 0:
+            continue
+        powers = [C @ np.linalg.matrix_power(A, j) @ B_w for j in range(rho)]
+        Q = [sum(N[k] @ powers[k - m - 1] for k in range(m + 1, rho + 1)) for m in range(rho)]
+        if any(np.linalg.norm(Q[m]) > derivative_rtol * max(np.linalg.norm(Q[0]), 1e-300) for m in range(1, rho)):
+            continue
+        column = np.zeros((size, B_w.shape[1]))
+        column[:n] = B_w
+        column[last] = -leading_inverse @ Q[0] / eps
+        B_out[group] = column
+    # Outputs in the original (unbalanced) plant coordinates: x = scale * x_balanced, u = w_0.
+    to_plant = np.hstack([np.diag(scale), np.zeros((n, size - n))])
+    control_row = np.zeros((r, size))
+    control_row[:, n:n + r] = np.eye(r)
+    D_pu = plant.D_performance_control
+    C_out = {"measured": plant.C @ to_plant, "control": control_row,
+             "performance": plant.C_performance @ to_plant + D_pu @ control_row}
+    D_out = {}
+    for group in B_out:
+        width = B_out[group].shape[1]
+        D_out[("measured", group)] = np.zeros((plant.n_outputs, width))
+        D_out[("control", group)] = np.zeros((r, width))
+        D_out[("performance", group)] = (plant.D_performance_disturbance if group == "disturbance"
+                                         else plant.D_performance_track).copy()
+    state_names = plant.state_names + tuple(f"eps^{k} u^({k})_{i + 1}" for k in range(nu) for i in range(r))
+    input_names = {"disturbance": plant.disturbance_names, "track": plant.track_names}
+    output_names = {"measured": tuple(f"measured_{name}" for name in plant.output_names),
+                    "control": plant.input_names, "performance": plant.performance_names}
+    return ClosedLoop(plant=plant, controller=None, A=closed, B=B_out, C=C_out, D=D_out,
+                      state_names=state_names, input_names={g: input_names[g] for g in B_out},
+                      output_names=output_names)

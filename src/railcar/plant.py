@@ -14,7 +14,8 @@ and three input groups:
 Outputs: the measured outputs of a :class:`~railcar.sensors.SensorLayout`, and
 performance outputs (:data:`PERFORMANCE_OUTPUTS`): all 17 displacements, car body
 lateral, yaw and roll acceleration at the centre, lateral acceleration above
-each bogie, and each wheelset's displacement relative to the track.
+each bogie, each wheelset's displacement relative to the track, and the wheelset
+lateral velocities (for the actuator power).
 """
 
 from __future__ import annotations
@@ -55,7 +56,8 @@ CAR_ACCELERATIONS: tuple[str, ...] = (
     "car_lateral_acceleration_rear",
 )
 RELATIVE_DISPLACEMENTS: tuple[str, ...] = tuple(f"y_{w}_rel_track" for w in WHEELSETS)
-PERFORMANCE_OUTPUTS: tuple[str, ...] = DOF_NAMES + CAR_ACCELERATIONS + RELATIVE_DISPLACEMENTS
+WHEELSET_VELOCITIES: tuple[str, ...] = tuple(f"y_{w}_dot" for w in WHEELSETS)
+PERFORMANCE_OUTPUTS: tuple[str, ...] = DOF_NAMES + CAR_ACCELERATIONS + RELATIVE_DISPLACEMENTS + WHEELSET_VELOCITIES
 
 #: SI unit of every named signal, for tables, plots and exports.
 SIGNAL_UNITS: dict[str, str] = {
@@ -229,6 +231,7 @@ def build_plant(params: VehicleParameters, speed_m_s: float,
         i = row_of[f"y_{w}_rel_track"]
         C_perf[i, DOF_INDEX[f"y_{w}"]] = 1.0
         D_track[i, column] = -1.0
+        C_perf[row_of[f"y_{w}_dot"], N_DOF + DOF_INDEX[f"y_{w}"]] = 1.0
 
     return RailcarPlant(params=params, speed_m_s=speed, sensors=layout, model=model, A=A, B=B,
                         B_disturbance=B_disturbance, B_track=B_track, C=layout.output_matrix(),

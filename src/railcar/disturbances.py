@@ -1,0 +1,174 @@
+"""Disturbance signals on the front wheelset, delayed exactly to the others (Section 4 of the paper).
+
+The paper applies "a band-limited random disturbance" to the front wheelset of the front bogie
+and "the same disturbance ... to the other wheelsets considering a time delay corresponding to
+the train speed and the wheelset distances". Here every disturbance is a function ``d(t)`` of
+continuous time, zero for ``t < 0``, so that wheelset j receives exactly ``d(t - tau_j)`` with
+``tau_j = (x_1 - x_j) / v`` (:func:`railcar.model.wheelset_delays`), for any delay, not a delay
+rounded to the simulation grid.
+
+:class:`BandLimitedNoise` is white noise through an analog Butterworth band-pass filter, and it
+is *evaluated* in continuous time, not interpolated: the noise is a seeded sequence held
+constant over each noise interval ``h``, the filter state is known exactly at the interval
+boundaries (exact discretisation), and between them ``x(k h + delta) = Phi(delta) x_k +
+Gamma(delta) w_k``. Default: 0.5 to 10 Hz, order 2 (a 4th-order band-pass), ``h = 1 ms``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+import scipy.linalg
+import scipy.signal
+
+from .errors import RailcarError
+
+DEFAULT_BAND_HZ = (0.5, 10.0)
+DEFAULT_ORDER = 2
+DEFAULT_NOISE_INTERVAL = 1.0e-3
+
+
+class DisturbanceError(RailcarError, ValueError):
+    """A disturbance that cannot be formed as asked."""
+
+
+class Disturbance(Protocol):
+    """A lateral force on the front wheelset as a function of time (N), zero before t = 0."""
+
+    def __call__(self, time: np.ndarray) -> np.ndarray: ...
+
+
+def _check_positive(name: str, value: float) -> float:
+    if not (np.isfinite(value) and value > 0):
+        raise DisturbanceError(f"{name} must be finite and positive, got {value!r}")
+    return float(value)
+
+
+@dataclass(frozen=True)
+class BandLimitedNoise:
+    """Seeded white noise through an analog Butterworth band-pass, exact at any time in [0, duration].
+
+    ``amplitude`` multiplies the filter output (unit-variance noise samples); use
+    :meth:`scaled` to change it.
+    """
+
+    duration: float
+    band_hz: tuple[float, float] = DEFAULT_BAND_HZ
+    order: int = DEFAULT_ORDER
+    seed: int = 0
+    noise_interval: float = DEFAULT_NOISE_INTERVAL
+    amplitude: float = 1.0
+    _filter: tuple = field(default=(), init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        _check_positive("duration", self.duration)
+        _check_positive("noise interval", self.noise_interval)
+        low, high = (float(f) for f in self.band_hz)
+        if not (0 < low < high and np.isfinite(high)):
+            raise DisturbanceError(f"band must be 0 < low < high (Hz), got {self.band_hz!r}")
+        if high >= 0.25 / self.noise_interval:
+            raise DisturbanceError(f"upper band edge {high} Hz is too close to the noise rate "
+                                   f"{1 / self.noise_interval:g} Hz (keep it below a quarter)")
+        if not (isinstance(self.order, int) and self.order >= 1):
+            raise DisturbanceError(f"filter order must be a positive integer, got {self.order!r}")
+        if not np.isfinite(self.amplitude):
+            raise DisturbanceError(f"amplitude must be finite, got {self.amplitude!r}")
+        z, p, k = scipy.signal.butter(self.order, [2 * np.pi * low, 2 * np.pi * high], btype="bandpass",
+                                      analog=True, output="zpk")
+        A, B, C, D = scipy.signal.zpk2ss(z, p, k)
+        _, (scale, _) = scipy.linalg.matrix_balance(A, permute=False, separate=True)
+        A = A * scale[np.newaxis, :] / scale[:, np.newaxis]
+        B, C = B / scale[:, np.newaxis], C * scale[np.newaxis, :]
+        count = int(np.ceil(self.duration / self.noise_interval)) + 1
+        samples = np.random.default_rng(self.seed).standard_normal(count)
+        phi, gamma = _zoh(A, B, self.noise_interval)
+        states = np.zeros((count + 1, A.shape[0]))
+        for k in range(count):
+            states[k + 1] = phi @ states[k] + gamma[:, 0] * samples[k]
+        object.__setattr__(self, "_filter", (A, B, C, float(D[0, 0]), samples, states))
+
+    def scaled(self, factor: float) -> BandLimitedNoise:
+        """The same realisation with its amplitude multiplied by ``factor``."""
+        return BandLimitedNoise(self.duration, self.band_hz, self.order, self.seed, self.noise_interval,
+                                self.amplitude * factor)
+
+    def __call__(self, time: np.ndarray) -> np.ndarray:
+        """``d(t)``: the filter output at arbitrary times (zero before 0; beyond ``duration`` an error)."""
+        A, B, C, D, samples, states = self._filter
+        t = np.atleast_1d(np.asarray(time, dtype=float))
+        if np.any(t > self.duration * (1 + 1e-12) + 1e-12):
+            raise DisturbanceError(f"the noise is defined up to {self.duration} s, asked for {t.max():g} s")
+        values = np.zeros(t.shape)
+        active = t >= 0
+        index = np.minimum(np.floor(t[active] / self.noise_interval).astype(int), len(samples) - 1)
+        offset = t[active] - index * self.noise_interval
+        result = np.empty(index.shape)
+        # One exponential per distinct offset: delayed copies on an even grid share a few.
+        keys = np.round(offset / self.noise_interval * 2**40)
+        for key in np.unique(keys):
+            chosen = keys == key
+            phi, gamma = _zoh(A, B, float(offset[chosen][0]))
+            x = states[index[chosen]] @ phi.T + np.outer(samples[index[chosen]], gamma[:, 0])
+            result[chosen] = x @ C[0] + D * samples[index[chosen]]
+        values[active] = result
+        out = self.amplitude * values
+        return out if np.ndim(time) else out[0]
+
+
+def _zoh(A: np.ndarray, B: np.ndarray, delta: float) -> tuple[np.ndarray, np.ndarray]:
+    n, m = B.shape
+    augmented = np.zeros((n + m, n + m))
+    augmented[:n, :n], augmented[:n, n:] = A * delta, B * delta
+    exponential = scipy.linalg.expm(augmented)
+    return exponential[:n, :n], exponential[:n, n:]
+
+
+@dataclass(frozen=True)
+class StepDisturbance:
+    """``amplitude`` N from ``start`` s on."""
+
+    amplitude: float
+    start: float = 0.0
+
+    def __call__(self, time: np.ndarray) -> np.ndarray:
+        t = np.asarray(time, dtype=float)
+        return np.where(t >= self.start, self.amplitude, 0.0) * (t >= 0)
+
+
+@dataclass(frozen=True)
+class SineSweep:
+    """A linear sine sweep from ``f0`` to ``f1`` Hz over ``duration`` s (zero outside), amplitude in N."""
+
+    amplitude: float
+    f0: float
+    f1: float
+    duration: float
+
+    def __call__(self, time: np.ndarray) -> np.ndarray:
+        t = np.asarray(time, dtype=float)
+        inside = (t >= 0) & (t <= self.duration)
+        phase = 2 * np.pi * (self.f0 * t + 0.5 * (self.f1 - self.f0) / self.duration * t**2)
+        return np.where(inside, self.amplitude * np.sin(phase), 0.0)
+
+
+@dataclass(frozen=True)
+class GustPulse:
+    """A lateral "1 - cos" pulse of ``length`` s starting at ``start`` s, peak ``amplitude`` N."""
+
+    amplitude: float
+    length: float
+    start: float = 0.0
+
+    def __call__(self, time: np.ndarray) -> np.ndarray:
+        t = np.asarray(time, dtype=float) - self.start
+        inside = (t >= 0) & (t <= self.length)
+        return np.where(inside, 0.5 * self.amplitude * (1 - np.cos(2 * np.pi * t / self.length)), 0.0)
+
+
+def wheelset_signals(disturbance: Disturbance, time: np.ndarray, delays: dict[str, float]
+                     ) -> np.ndarray:
+    """Columns ``d(t - tau_j)`` for the wheelsets in ``delays`` (in their order), shape ``(N, 4)``."""
+    time = np.asarray(time, dtype=float)
+    return np.column_stack([disturbance(time - delay) for delay in delays.values()])
