@@ -363,6 +363,10 @@ def main(argv: list[str] | None = None) -> int:
     except click.ClickException as error:
         click.echo(f"railcar: error: {error.format_message()}", err=True)
         return EXIT_USAGE
+    except OSError as error:
+        where = f" {error.filename!r}" if getattr(error, "filename", None) else ""
+        click.echo(f"railcar: error: cannot write or read{where}: {error.strerror or error}", err=True)
+        return EXIT_USAGE
     return 0
 
 

@@ -20,7 +20,9 @@ instead of ``K`` matrix-vector products driven from Python:
 1. the chunk-end responses from rest are one product ``Z = [Phi^(L-1-j) Gamma]_j  W`` of the
    stacked input blocks;
 2. the chunk start states follow sequentially, ``s_(c+1) = Phi^L s_c + Z_c`` (K small steps);
-3. all chunks are advanced from their true starts, step by step, in one BLAS call per step.
+3. all chunks are advanced from their true starts, one product per step
+   ``[x_(j+1); y_j] = [[Phi, Gamma_0, Gamma_1], [C, D, 0]] [x_j; w_j; w_(j+1)]`` that gives the
+   next states and the outputs at once; the chunk columns are split between two threads.
 
 The arithmetic is that of the plain recurrence regrouped; ``benchmarks/simulation.py`` compares
 it with ``control.forced_response`` and ``scipy.signal.lsim`` on the same work. Batches of input
@@ -34,16 +36,34 @@ import csv
 import io
 import os
 from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
-from scipy.linalg.blas import dgemm
+from threadpoolctl import ThreadpoolController
 
 from .errors import RailcarError
 from .files import write_text_atomically
 
 HOLDS = ("foh", "zoh")
+
+#: Below this many chunk columns per thread the recurrence runs in one thread.
+MIN_COLUMNS_PER_THREAD = 64
+#: Threads that share the recurrence's columns (the machines this runs on have 2 cores).
+RECURRENCE_THREADS = 2
+
+_POOL: ThreadPoolExecutor | None = None
+_BLAS: ThreadpoolController | None = None
+
+
+def _pool_and_blas() -> tuple[ThreadPoolExecutor, ThreadpoolController]:
+    """A process-wide worker pool and BLAS controller, made once (both are costly to make)."""
+    global _POOL, _BLAS
+    if _POOL is None:
+        _POOL = ThreadPoolExecutor(max_workers=RECURRENCE_THREADS, thread_name_prefix="railcar-recurrence")
+        _BLAS = ThreadpoolController()
+    return _POOL, _BLAS
 
 
 class SimulationError(RailcarError, ValueError):
@@ -106,16 +126,23 @@ def discretize(A: np.ndarray, B: np.ndarray, dt: float, hold: str = "foh") -> Di
     return DiscreteSystem(phi, gamma_0, gamma_1, dt, hold)
 
 
-def default_chunk_length(steps: int, columns: int = 1) -> int:
-    """Chunk length L ~ sqrt(4 steps / columns): balances the per-step call overhead (L calls)
-    against the sequential start-state pass (K = steps / L small steps)."""
-    return max(1, int(np.sqrt(4.0 * steps / max(1, columns))))
+#: Columns (chunks times signals) that one step of the recurrence should advance: wide enough
+#: for BLAS to run near its peak and for two threads to share, yet leaving the sequential
+#: start-state pass (one small product per chunk) cheap. Measured on 2 cores, 50 states.
+TARGET_COLUMNS = 800
+
+
+def default_chunk_length(samples: int, signals: int = 1) -> int:
+    """Chunk length L such that about :data:`TARGET_COLUMNS` columns advance per step."""
+    chunks = max(1, TARGET_COLUMNS // max(1, signals))
+    return max(1, -(-samples // chunks))
 
 
 def propagate(system: DiscreteSystem, inputs: np.ndarray, x0: np.ndarray | None = None,
               output_matrix: np.ndarray | None = None, return_states: bool = True,
-              chunk_length: int | None = None) -> tuple[np.ndarray | None, np.ndarray | None]:
-    """States ``(N, n)`` and outputs ``C x`` ``(N, p)`` on the grid for inputs ``(N, m)``.
+              chunk_length: int | None = None, feedthrough: np.ndarray | None = None
+              ) -> tuple[np.ndarray | None, np.ndarray | None]:
+    """States ``(N, n)`` and outputs ``C x + D w`` ``(N, p)`` on the grid for inputs ``(N, m)``.
 
     ``inputs`` may also be ``(S, N, m)``: ``S`` signals for the same system, advanced in the
     same products; results are then ``(S, N, .)``. Outputs are formed inside the loop (p is
@@ -133,86 +160,107 @@ def propagate(system: DiscreteSystem, inputs: np.ndarray, x0: np.ndarray | None 
         raise SimulationError("the time grid is empty")
     starts = np.zeros((S, n)) if x0 is None else np.broadcast_to(np.asarray(x0, dtype=float), (S, n))
     C = None if output_matrix is None else np.asfortranarray(output_matrix, dtype=float)
-    steps = N - 1
-    L = max(1, min(chunk_length or default_chunk_length(steps, S), max(steps, 1)))
-    K = -(-steps // L) if steps else 0
+    D = None if feedthrough is None or C is None or not np.any(feedthrough) else np.asarray(feedthrough, float)
+    # K chunks of L steps cover the N output times 0 .. N - 1 (chunk c, step j is time c L + j);
+    # steps past the grid see zero input and, by causality, change nothing before them.
+    L = max(1, min(chunk_length or default_chunk_length(N, S), N))
+    K = -(-N // L)
     total = K * L
-    state_chunks = np.empty((L, K * S, n)) if return_states and steps else None
-    output_chunks = np.empty((L, K * S, C.shape[0])) if C is not None and steps else None
-    if steps:
-        padded = np.zeros((S, total + 1, m))
-        padded[:, :N] = signals
-        # Inputs of step j of chunk c (times cL + j and cL + j + 1), laid out (L, 2m, K S) so that
-        # a step's block is contiguous; column index c * S + signal.
-        pairs = np.empty((L, 2 * m, K * S))
-        for part, offset in ((slice(0, m), 0), (slice(m, 2 * m), 1)):
-            block = padded[:, offset:offset + total].reshape(S, K, L, m)
-            pairs[:, part, :] = block.transpose(2, 3, 1, 0).reshape(L, m, K * S)
-        gamma = np.hstack([system.Gamma_0, system.Gamma_1])
-        # 1. chunk-end responses from rest: Z = sum_j Phi^(L-1-j) Gamma pairs_j.
-        weights = np.empty((n, L, 2 * m))
-        power_gamma = gamma.copy()
-        for j in range(L - 1, -1, -1):
-            weights[:, j, :] = power_gamma
-            power_gamma = system.Phi @ power_gamma
-        from_rest = weights.reshape(n, L * 2 * m) @ pairs.reshape(L * 2 * m, K * S)
-        # 2. chunk start states, sequentially.
-        phi_L = np.linalg.matrix_power(system.Phi, L)
-        chunk_starts = np.empty((n, K * S))
-        state = starts.T.copy()
-        for c in range(K):
-            chunk_starts[:, c * S:(c + 1) * S] = state
-            state = phi_L @ state + from_rest[:, c * S:(c + 1) * S]
-        # 3. all chunks from their true starts, one BLAS product per step.
-        current = np.asfortranarray(chunk_starts)
-        phi = np.asfortranarray(system.Phi)
-        gamma_f = np.asfortranarray(gamma)
-        for j in range(L):
-            forced = dgemm(1.0, gamma_f, pairs[j])
-            current = dgemm(1.0, phi, current, 1.0, forced, overwrite_c=1)
-            if state_chunks is not None:
-                state_chunks[j] = current.T
-            if output_chunks is not None:
-                output_chunks[j] = dgemm(1.0, C, current).T
+    padded = np.zeros((S, total + 1, m))
+    padded[:, :N] = signals
+    # Inputs of step j of chunk c (times cL + j and cL + j + 1), laid out (L, K S, 2m) so that
+    # pairs[j].T is a Fortran-ordered (2m, K S) block that BLAS takes without a copy;
+    # column index c * S + signal.
+    pairs = np.empty((L, K * S, 2 * m))
+    for part, offset in ((slice(0, m), 0), (slice(m, 2 * m), 1)):
+        block = padded[:, offset:offset + total].reshape(S, K, L, m)
+        pairs[:, :, part] = block.transpose(2, 1, 0, 3).reshape(L, K * S, m)
+    gamma = np.hstack([system.Gamma_0, system.Gamma_1])
+    # 1. chunk-end responses from rest: Z = sum_j Phi^(L-1-j) Gamma pairs_j.
+    weights = np.empty((n, L, 2 * m))
+    power_gamma = gamma.copy()
+    for j in range(L - 1, -1, -1):
+        weights[:, j, :] = power_gamma
+        power_gamma = system.Phi @ power_gamma
+    from_rest = weights.reshape(n, L * 2 * m) @ pairs.transpose(0, 2, 1).reshape(L * 2 * m, K * S)
+    # 2. chunk start states, sequentially.
+    phi_L = np.linalg.matrix_power(system.Phi, L)
+    chunk_starts = np.empty((n, K * S))
+    state = starts.T.copy()
+    for c in range(K):
+        chunk_starts[:, c * S:(c + 1) * S] = state
+        state = phi_L @ state + from_rest[:, c * S:(c + 1) * S]
+    # 3. all chunks from their true starts, one product per step:
+    #    [x_(j+1); y_j] = [[Phi, Gamma_0, Gamma_1], [C, D, 0]] [x_j; w_j; w_(j+1)].
+    p = 0 if C is None else C.shape[0]
+    stacked = np.zeros((n + p, n + 2 * m))
+    stacked[:n, :n], stacked[:n, n:] = system.Phi, gamma
+    if C is not None:
+        stacked[n:, :n] = C
+        if D is not None:
+            stacked[n:, n:n + m] = D
+    state_chunks = np.empty((L, K * S, n)) if return_states else None
+    output_chunks = np.empty((L, K * S, p)) if C is not None else None
+    columns = K * S
+    parts = min(RECURRENCE_THREADS, max(1, columns // MIN_COLUMNS_PER_THREAD))
+    edges = np.linspace(0, columns, parts + 1).astype(int)
+    blocks = [slice(int(a), int(b)) for a, b in zip(edges[:-1], edges[1:], strict=True)]
 
-    def time_ordered(chunks: np.ndarray | None, first: np.ndarray, width: int) -> np.ndarray:
+    def advance(block: slice) -> None:
+        width = block.stop - block.start
+        operand = np.empty((n + 2 * m, width))
+        operand[:n] = chunk_starts[:, block]
+        result = np.empty((n + p, width))
+        for j in range(L):
+            if state_chunks is not None:
+                state_chunks[j, block] = operand[:n].T
+            operand[n:] = pairs[j, block].T
+            np.matmul(stacked, operand, out=result)
+            operand[:n] = result[:n]
+            if output_chunks is not None:
+                output_chunks[j, block] = result[n:].T
+
+    if len(blocks) == 1:
+        advance(blocks[0])
+    else:
+        # The chunks are independent in this pass: each thread advances its own columns with
+        # single-threaded BLAS (matmul releases the GIL), rather than one thread calling a
+        # multi-threaded BLAS on products too small to split well.
+        pool, blas = _pool_and_blas()
+        with blas.limit(limits=1, user_api="blas"):
+            list(pool.map(advance, blocks))
+
+    def time_ordered(chunks: np.ndarray, width: int) -> np.ndarray:
         # One copy from chunk order into time order; the padding past N stays out of view.
-        result = np.empty((S, total + 1, width))
-        result[:, 0] = first
-        if chunks is not None:
-            result[:, 1:].reshape(S, K, L, width)[...] = chunks.reshape(L, K, S, width).transpose(2, 1, 0, 3)
+        result = np.empty((S, total, width))
+        result.reshape(S, K, L, width)[...] = chunks.reshape(L, K, S, width).transpose(2, 1, 0, 3)
         result = result[:, :N]
         return result if batched else result[0]
 
-    states = time_ordered(state_chunks, starts, n) if return_states else None
-    outputs = time_ordered(output_chunks, starts @ C.T, C.shape[0]) if C is not None else None
+    states = time_ordered(state_chunks, n) if state_chunks is not None else None
+    outputs = time_ordered(output_chunks, C.shape[0]) if output_chunks is not None else None
     return states, outputs
 
 
 def propagate_systems(systems: Sequence[DiscreteSystem], inputs: np.ndarray,
+                      output_matrices: Sequence[np.ndarray] | np.ndarray | None = None,
                       x0: np.ndarray | None = None) -> np.ndarray:
-    """States for many systems of the same size on one grid, shape ``(S, N, n)``.
+    """Outputs (or states, without ``output_matrices``) of many systems on one grid, ``(S, N, .)``.
 
-    ``inputs`` is ``(N, m)`` (the same signal for every system) or ``(S, N, m)``. The recurrence
-    advances all systems together with stacked products (``numpy.matmul`` over the batch).
+    ``inputs`` is ``(N, m)`` (the same signal for every system) or ``(S, N, m)``. Each system runs
+    through the chunked recurrence of :func:`propagate`; different systems share no products.
     """
-    Phi = np.stack([s.Phi for s in systems])
-    G0 = np.stack([s.Gamma_0 for s in systems])
-    G1 = np.stack([s.Gamma_1 for s in systems])
-    S, n = Phi.shape[0], Phi.shape[1]
     inputs = np.asarray(inputs, dtype=float)
-    signals = np.broadcast_to(inputs, (S,) + inputs.shape[-2:]) if inputs.ndim == 2 else inputs
-    N = signals.shape[1]
-    forcing = (np.einsum("snm,skm->skn", G0, signals[:, :-1])
-               + np.einsum("snm,skm->skn", G1, signals[:, 1:]))
-    out = np.empty((S, N, n))
-    out[:, 0] = 0.0 if x0 is None else x0
-    state = out[:, 0, :, np.newaxis].copy()
-    for k in range(N - 1):
-        state = np.matmul(Phi, state)
-        state[:, :, 0] += forcing[:, k]
-        out[:, k + 1] = state[:, :, 0]
-    return out
+    results = []
+    for index, system in enumerate(systems):
+        signal = inputs if inputs.ndim == 2 else inputs[index]
+        C = None
+        if output_matrices is not None:
+            C = output_matrices[index] if np.ndim(output_matrices) == 3 or isinstance(output_matrices, list) \
+                else output_matrices
+        states, outputs = propagate(system, signal, x0, output_matrix=C, return_states=C is None)
+        results.append(states if C is None else outputs)
+    return np.stack(results)
 
 
 # --------------------------------------------------------------------------- results
@@ -300,8 +348,7 @@ def simulate_linear_system(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.nd
         raise SimulationError("the inputs contain non-finite values")
     system = discretize(A, B, float(steps[0]), hold)
     states, outputs = propagate(system, inputs, x0, output_matrix=np.asarray(C, dtype=float),
-                                return_states=return_states)
-    outputs += inputs @ np.asarray(D, dtype=float).T
+                                return_states=return_states, feedthrough=np.asarray(D, dtype=float))
     if states is None:
         states, state_names = np.zeros((len(time), 0)), ()
     return SimulationResult(time, states, outputs, inputs, tuple(state_names), tuple(output_names),

@@ -1,0 +1,157 @@
+"""Benchmark: railcar's simulation engine against python-control and scipy on the same work.
+
+Single case: the 50-state closed loop of the non-colocated design (34 plant states, 16 controller
+states, in the eps-robust coordinates railcar simulates), driven by the paper's delayed
+band-limited disturbance on four wheelsets, over 1e5 steps of 0.1 ms with a first-order hold.
+Outputs: the signals of the paper's figures and comparisons (the 4 measured outputs, the 4
+control forces, the 5 car body accelerations: 13); the same run with all 38 outputs (every
+displacement too) is reported on the next line, since railcar's cost grows with the outputs
+and python-control's hardly does. Each tool simulates exactly the same (A, B, C, D), input and grid; the times are
+the best of several runs, and the difference is the largest, over the outputs, of the maximum
+absolute difference divided by the output's peak.
+
+Batch cases: 1000 disturbance realisations (seeds) for that loop, and 1000 vehicles with
+perturbed parameters (+-10 %, uniform) under the nominal controller, over 2000 steps of 1 ms;
+``control.forced_response`` runs on a subset in a loop and its time is extrapolated.
+
+Run: ``python benchmarks/simulation.py`` (about a minute on 2 cores). The last line reads
+``ratio_vs_forced_response=<number> max_rel_diff=<number>`` for the single case.
+"""
+
+from __future__ import annotations
+
+import time
+
+import control
+import numpy as np
+import scipy.signal
+
+from railcar import VehicleParameters, build_plant, design_sliding_controller
+from railcar.closed_loop import equivalent_closed_loop
+from railcar.disturbances import BandLimitedNoise, wheelset_signals
+from railcar.model import wheelset_delays
+from railcar.parameters import PARAMETER_SPECS
+from railcar.simulation import discretize, propagate, propagate_systems, simulate_linear_system
+
+SPEED = 300 / 3.6
+
+
+def best_time(function, repeats):
+    best, value = np.inf, None
+    for _ in range(repeats):
+        start = time.perf_counter()
+        value = function()
+        best = min(best, time.perf_counter() - start)
+    return best, value
+
+
+def relative_difference(a, b):
+    return float(np.max(np.max(np.abs(a - b), axis=0) / np.max(np.abs(b), axis=0)))
+
+
+CAR_ACCELERATIONS = ("car_lateral_acceleration", "car_yaw_acceleration", "car_roll_acceleration",
+                     "car_lateral_acceleration_front", "car_lateral_acceleration_rear")
+
+
+def loop_matrices(controller, plant=None, all_outputs=False):
+    loop = equivalent_closed_loop(plant or controller.plant, controller.D, controller.N, controller.eps)
+    A, B, C, D, _, names = loop.matrices(inputs=("disturbance",), outputs=("measured", "control", "performance"))
+    if not all_outputs:
+        keep = [i for i, name in enumerate(names) if name.startswith(("measured_", "u_")) or name in CAR_ACCELERATIONS]
+        C, D = C[keep], D[keep]
+    return A, B, C, D
+
+
+def main() -> None:
+    vehicle = VehicleParameters.default()
+    controller = design_sliding_controller(build_plant(vehicle, SPEED, "bogie"))
+    A, B, C, D = loop_matrices(controller)
+    delays = wheelset_delays(vehicle, SPEED)
+
+    # ------------------------------------------------------------------ single case
+    dt, duration = 1e-4, 10.0
+    t = dt * np.arange(int(round(duration / dt)) + 1)
+    U = wheelset_signals(BandLimitedNoise(duration, seed=1, noise_interval=dt), t, delays) * 1e4
+    print(f"single case: {A.shape[0]} states, {B.shape[1]} inputs, {C.shape[0]} outputs, {len(t) - 1} steps, "
+          f"first-order hold")
+    railcar_time, ours = best_time(lambda: simulate_linear_system(A, B, C, D, t, U, return_states=False), 7)
+    system = control.ss(A, B, C, D)
+    forced_time, theirs = best_time(lambda: control.forced_response(system, t, U.T), 3)
+    lsim_time, (_, lsim_outputs, _) = best_time(lambda: scipy.signal.lsim((A, B, C, D), U, t, interp=True), 3)
+    states_time, _ = best_time(lambda: simulate_linear_system(A, B, C, D, t, U, return_states=True), 3)
+    difference_forced = relative_difference(ours.outputs, theirs.outputs.T)
+    difference_lsim = relative_difference(ours.outputs, lsim_outputs)
+    A38, B38, C38, D38 = loop_matrices(controller, all_outputs=True)
+    all_time, ours_all = best_time(lambda: simulate_linear_system(A38, B38, C38, D38, t, U, return_states=False), 7)
+    forced_all_time, theirs_all = best_time(lambda: control.forced_response(control.ss(A38, B38, C38, D38), t, U.T), 2)
+    difference_all = relative_difference(ours_all.outputs, theirs_all.outputs.T)
+    print(f"  railcar engine (outputs)           {railcar_time * 1e3:8.1f} ms")
+    print(f"  railcar engine (outputs and states) {states_time * 1e3:7.1f} ms")
+    print(f"  control.forced_response            {forced_time * 1e3:8.1f} ms   ratio {forced_time / railcar_time:6.1f}"
+          f"   max rel diff {difference_forced:.2e}")
+    print(f"  scipy.signal.lsim (interp=True)    {lsim_time * 1e3:8.1f} ms   ratio {lsim_time / railcar_time:6.1f}"
+          f"   max rel diff {difference_lsim:.2e}")
+    print(f"  with all {C38.shape[0]} outputs: railcar {all_time * 1e3:.1f} ms, forced_response "
+          f"{forced_all_time * 1e3:.1f} ms, ratio {forced_all_time / all_time:.1f}, max rel diff {difference_all:.2e}")
+
+    # ------------------------------------------------------------------ batch of disturbances
+    dt_b, steps_b = 1e-3, 2000
+    t_b = dt_b * np.arange(steps_b + 1)
+    count, subset = 1000, 20
+    signals = np.stack([wheelset_signals(BandLimitedNoise(t_b[-1], seed=seed, noise_interval=dt_b), t_b, delays)
+                        for seed in range(count)]) * 1e4
+    discrete = discretize(A, B, dt_b)
+    batch_time, (_, batch_outputs) = best_time(lambda: propagate(discrete, signals, output_matrix=C,
+                                                                 return_states=False), 2)
+    loop_time, subset_outputs = best_time(
+        lambda: [control.forced_response(system, t_b, signals[k].T).outputs.T for k in range(subset)], 1)
+    extrapolated = loop_time * count / subset
+    difference = max(relative_difference(batch_outputs[k] + signals[k] @ D.T, subset_outputs[k])
+                     for k in range(subset))
+    print(f"batch of {count} disturbance realisations, {steps_b} steps each:")
+    print(f"  railcar (one batched run)          {batch_time:8.2f} s")
+    print(f"  forced_response loop ({subset} run, x{count // subset}) {extrapolated:8.2f} s   "
+          f"ratio {extrapolated / batch_time:6.1f}   max rel diff {difference:.2e}")
+
+    # ------------------------------------------------------------------ batch of perturbed vehicles
+    rng = np.random.default_rng(7)
+    perturbable = [spec.name for spec in PARAMETER_SPECS if spec.name not in ("l", "L", "a", "s", "g")]
+
+    def perturbed_vehicle():
+        changes = {name: getattr(vehicle, name) * rng.uniform(0.9, 1.1) for name in perturbable}
+        return vehicle.replace(**changes)
+
+    vehicles = [perturbed_vehicle() for _ in range(count)]
+    U_b = signals[0]
+
+    def railcar_vehicles():
+        systems, outputs = [], []
+        for v in vehicles:
+            A_v, B_v, C_v, _ = loop_matrices(controller, build_plant(v, SPEED, "bogie"))
+            systems.append(discretize(A_v, B_v, dt_b))
+            outputs.append(C_v)
+        return propagate_systems(systems, U_b, outputs)
+
+    vehicles_time, vehicle_outputs = best_time(railcar_vehicles, 1)
+
+    def forced_vehicles():
+        out = []
+        for v in vehicles[:subset]:
+            A_v, B_v, C_v, D_v = loop_matrices(controller, build_plant(v, SPEED, "bogie"))
+            out.append(control.forced_response(control.ss(A_v, B_v, C_v, D_v), t_b, U_b.T).outputs.T)
+        return out
+
+    forced_vehicle_time, forced_vehicle_outputs = best_time(forced_vehicles, 1)
+    extrapolated_vehicles = forced_vehicle_time * count / subset
+    difference_vehicles = max(relative_difference(vehicle_outputs[k] + U_b @ D.T, forced_vehicle_outputs[k])
+                              for k in range(subset))
+    print(f"batch of {count} perturbed vehicles (+-10 %), nominal controller, {steps_b} steps each "
+          f"(model assembly and discretisation included):")
+    print(f"  railcar                            {vehicles_time:8.2f} s")
+    print(f"  forced_response loop ({subset} run, x{count // subset}) {extrapolated_vehicles:8.2f} s   "
+          f"ratio {extrapolated_vehicles / vehicles_time:6.1f}   max rel diff {difference_vehicles:.2e}")
+    print(f"ratio_vs_forced_response={forced_time / railcar_time:.1f} max_rel_diff={difference_forced:.2e}")
+
+
+if __name__ == "__main__":
+    main()
