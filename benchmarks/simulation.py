@@ -70,7 +70,7 @@ def main() -> None:
 
     # ------------------------------------------------------------------ single case
     dt, duration = 1e-4, 10.0
-    t = dt * np.arange(int(round(duration / dt)) + 1)
+    t = dt * np.arange(round(duration / dt) + 1)
     U = wheelset_signals(BandLimitedNoise(duration, seed=1, noise_interval=dt), t, delays) * 1e4
     print(f"single case: {A.shape[0]} states, {B.shape[1]} inputs, {C.shape[0]} outputs, {len(t) - 1} steps, "
           f"first-order hold")

@@ -118,7 +118,7 @@ def test_first_order_hold_is_exact_for_piecewise_linear_inputs(bogie_loop):
 
 
 def test_batches_of_signals_and_systems_equal_single_runs():
-    A, B, C, D = well_conditioned_system()
+    A, B, C, _D = well_conditioned_system()
     rng = np.random.default_rng(1)
     U = rng.standard_normal((5, 700, 3))
     system = discretize(A, B, 1e-3)

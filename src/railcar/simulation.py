@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import csv
 import io
+import itertools
 import os
 from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
@@ -204,7 +205,7 @@ def propagate(system: DiscreteSystem, inputs: np.ndarray, x0: np.ndarray | None 
     columns = K * S
     parts = min(RECURRENCE_THREADS, max(1, columns // MIN_COLUMNS_PER_THREAD))
     edges = np.linspace(0, columns, parts + 1).astype(int)
-    blocks = [slice(int(a), int(b)) for a, b in zip(edges[:-1], edges[1:], strict=True)]
+    blocks = [slice(int(a), int(b)) for a, b in itertools.pairwise(edges)]
 
     def advance(block: slice) -> None:
         width = block.stop - block.start
