@@ -437,19 +437,13 @@ class SlidingManifoldDesigner:
     # ------------------------------------------------------------------ the checks
     @staticmethod
     def _check_controllable(plant: RailcarPlant) -> AssumptionCheck:
-        margin, where = analysis.controllability_margin(plant.A, plant.B)
-        return AssumptionCheck("controllable", margin > analysis.PBH_RTOL,
-                               f"smallest scaled PBH singular value {margin:.3g} (at lambda = {where:.4g}; "
-                               f"threshold {analysis.PBH_RTOL:.0e})", "Theorem 1: completely controllable",
-                               {"pbh_margin": margin})
+        return _pbh_check("controllable", *analysis.controllability_margin(plant.A, plant.B),
+                          "Theorem 1: completely controllable")
 
     @staticmethod
     def _check_observable(plant: RailcarPlant) -> AssumptionCheck:
-        margin, where = analysis.observability_margin(plant.A, plant.C)
-        return AssumptionCheck("observable", margin > analysis.PBH_RTOL,
-                               f"smallest scaled PBH singular value {margin:.3g} (at lambda = {where:.4g}; "
-                               f"threshold {analysis.PBH_RTOL:.0e})", "Theorem 1: completely observable",
-                               {"pbh_margin": margin})
+        return _pbh_check("observable", *analysis.observability_margin(plant.A, plant.C),
+                          "Theorem 1: completely observable")
 
     @staticmethod
     def _check_minimum_phase(zeros: np.ndarray) -> AssumptionCheck:
@@ -534,6 +528,12 @@ class SlidingManifoldDesigner:
         if not (np.isfinite(self.recovery_time) and self.recovery_time > 0):
             raise DesignError(f"recovery_time must be finite and positive, got {self.recovery_time!r}")
         return -np.eye(r) / self.recovery_time
+
+
+def _pbh_check(name: str, margin: float, where: complex, reference: str) -> AssumptionCheck:
+    return AssumptionCheck(name, margin > analysis.PBH_RTOL,
+                           f"smallest scaled PBH singular value {margin:.3g} (at lambda = {where:.4g}; "
+                           f"threshold {analysis.PBH_RTOL:.0e})", reference, {"pbh_margin": margin})
 
 
 def _hurwitz_check(name: str, roots: np.ndarray, what: str, reference: str) -> AssumptionCheck:
