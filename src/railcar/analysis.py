@@ -207,7 +207,9 @@ class RelativeDegree:
         return self
 
 
-def _equilibrated_condition(matrix: np.ndarray) -> float:
+def equilibrated_condition_number(matrix: np.ndarray) -> float:
+    """2-norm condition number after scaling rows, then columns, to unit largest entry
+    (infinite for a zero row or column): the conditioning that scaling cannot remove."""
     rows = np.max(np.abs(matrix), axis=1)
     if np.any(rows == 0):
         return float("inf")
@@ -233,7 +235,7 @@ def relative_degree_of(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> RelativeD
     highest = max(row_degrees)
     uniform = len(set(row_degrees)) == 1
     H = parameters[highest - 1] if uniform else None
-    condition = _equilibrated_condition(H) if H is not None and H.shape[0] == H.shape[1] else float("inf")
+    condition = equilibrated_condition_number(H) if H is not None and H.shape[0] == H.shape[1] else float("inf")
     return RelativeDegree(rho=highest if uniform else None, row_degrees=tuple(row_degrees),
                           markov_parameter=H, condition_number=condition,
                           markov_norms=tuple(float(np.linalg.norm(parameters[k])) for k in range(highest)),

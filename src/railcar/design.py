@@ -377,7 +377,7 @@ class SlidingManifoldDesigner:
         nu = self.nu if self.nu is not None else rho
         record(AssumptionCheck("nu_at_least_rho", nu >= rho, f"nu = {nu}, rho = {rho}",
                                "nu >= rho (Theorem 1)", {"nu": nu, "rho": rho}), fatal=nu < 1)
-        condition = analysis._equilibrated_condition(H_rho)
+        condition = analysis.equilibrated_condition_number(H_rho)
         invertible = condition < analysis.SINGULAR_CONDITION
         record(AssumptionCheck(
             "H_rho_invertible", invertible,
