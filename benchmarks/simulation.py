@@ -5,10 +5,9 @@ states, in the eps-robust coordinates railcar simulates), driven by the paper's 
 band-limited disturbance on four wheelsets, over 1e5 steps of 0.1 ms with a first-order hold.
 Outputs: the signals of the paper's figures and comparisons (the 4 measured outputs, the 4
 control forces, the 5 car body accelerations: 13); the same run with all 38 outputs (every
-displacement too) is reported on the next line, since railcar's cost grows with the outputs
-and python-control's hardly does. Each tool simulates exactly the same (A, B, C, D), input and grid; the times are
-the best of several runs, and the difference is the largest, over the outputs, of the maximum
-absolute difference divided by the output's peak.
+displacement too) is reported on the next line. Each tool simulates exactly the same
+(A, B, C, D), input and grid; the times are the best of several runs, and the difference is the
+largest, over the outputs, of the maximum absolute difference divided by the output's peak.
 
 Batch cases: 1000 disturbance realisations (seeds) for that loop, and 1000 vehicles with
 perturbed parameters (+-10 %, uniform) under the nominal controller, over 2000 steps of 1 ms;

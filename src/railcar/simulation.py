@@ -13,59 +13,38 @@ with ``Phi``, ``Gamma`` read off one matrix exponential of an augmented matrix. 
 integrated with a step chosen by hope: stiff closed loops (poles at 1e5 rad/s and more) are
 exact at any step; only the hold assumption on the inputs is an approximation.
 
-The recurrence is the hot loop. :func:`propagate` splits the grid into ``K`` chunks of ``L``
-steps and advances all chunks together, so each step is one matrix-matrix product (BLAS 3)
-instead of ``K`` matrix-vector products driven from Python:
+The recurrence is the hot loop, and :func:`propagate` removes it from Python altogether by
+*lifting* ("block processing"): the grid is cut into K chunks of L samples, and each chunk's
+outputs follow from its start state and its own inputs by the block-Toeplitz relation
 
-1. the chunk-end responses from rest are one product ``Z = [Phi^(L-1-j) Gamma]_j  W`` of the
-   stacked input blocks;
-2. the chunk start states follow sequentially, ``s_(c+1) = Phi^L s_c + Z_c`` (K small steps);
-3. all chunks are advanced from their true starts, one product per step
-   ``[x_(j+1); y_j] = [[Phi, Gamma_0, Gamma_1], [C, D, 0]] [x_j; w_j; w_(j+1)]`` that gives the
-   next states and the outputs at once; the chunk columns are split between two threads.
+    y_(c,j) = C Phi^j s_c + sum_(i<j) C Phi^(j-1-i) (Gamma_0 w_(c,i) + Gamma_1 w_(c,i+1)) + D w_(c,j),
 
-The arithmetic is that of the plain recurrence regrouped; ``benchmarks/simulation.py`` compares
-it with ``control.forced_response`` and ``scipy.signal.lsim`` on the same work. Batches of input
-signals for one system are more columns of the same products; batches of systems use stacked
-products.
+so the outputs of all chunks are three matrix products, ``Y = W T_0 + W' T_1 + S O``, with the
+Markov blocks ``C Phi^k Gamma`` in ``T_0, T_1`` and ``C Phi^j`` in ``O``; ``Y`` comes out in time
+order. The chunk start states obey their own recurrence ``s_(c+1) = Phi^L s_c + Z_c`` (``Z`` one
+more product), which is solved the same way with a short chunk, recursively, until a few dozen
+steps remain. States, when asked for, are outputs with ``C = I``. Nothing is approximated: the
+arithmetic is that of the plain recurrence, summed in another order. ``benchmarks/simulation.py``
+compares it with ``control.forced_response`` and ``scipy.signal.lsim`` on the same work. Batches
+of input signals are more rows of the same products.
 """
 
 from __future__ import annotations
 
 import csv
 import io
-import itertools
 import os
 from collections.abc import Sequence
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
-from threadpoolctl import ThreadpoolController
+from scipy.linalg.blas import dgemm
 
 from .errors import RailcarError
 from .files import write_text_atomically
 
 HOLDS = ("foh", "zoh")
-
-#: Below this many chunk columns per thread the recurrence runs in one thread.
-MIN_COLUMNS_PER_THREAD = 64
-#: Threads that share the recurrence's columns (the machines this runs on have 2 cores).
-RECURRENCE_THREADS = 2
-
-_POOL: ThreadPoolExecutor | None = None
-_BLAS: ThreadpoolController | None = None
-
-
-def _pool_and_blas() -> tuple[ThreadPoolExecutor, ThreadpoolController]:
-    """A process-wide worker pool and BLAS controller, made once (both are costly to make)."""
-    global _POOL, _BLAS
-    if _POOL is None:
-        _POOL = ThreadPoolExecutor(max_workers=RECURRENCE_THREADS, thread_name_prefix="railcar-recurrence")
-        _BLAS = ThreadpoolController()
-    return _POOL, _BLAS
-
 
 class SimulationError(RailcarError, ValueError):
     """A simulation that cannot be run as asked (grid, shapes, hold)."""
@@ -127,16 +106,13 @@ def discretize(A: np.ndarray, B: np.ndarray, dt: float, hold: str = "foh") -> Di
     return DiscreteSystem(phi, gamma_0, gamma_1, dt, hold)
 
 
-#: Columns (chunks times signals) that one step of the recurrence should advance: wide enough
-#: for BLAS to run near its peak and for two threads to share, yet leaving the sequential
-#: start-state pass (one small product per chunk) cheap. Measured on 2 cores, 50 states.
-TARGET_COLUMNS = 800
-
-
-def default_chunk_length(samples: int, signals: int = 1) -> int:
-    """Chunk length L such that about :data:`TARGET_COLUMNS` columns advance per step."""
-    chunks = max(1, TARGET_COLUMNS // max(1, signals))
-    return max(1, -(-samples // chunks))
+#: Samples per chunk of the lifted recurrence: the block-Toeplitz products grow with L, the
+#: start-state recursion shrinks with it; 16 measured best for 50 states and 4 to 40 outputs.
+DEFAULT_CHUNK_LENGTH = 16
+#: Chunk length of the recursion for the chunk start states, and the count below which that
+#: recursion is finished by a plain loop.
+START_CHUNK_LENGTH = 8
+START_LOOP_BELOW = 128
 
 
 def propagate(system: DiscreteSystem, inputs: np.ndarray, x0: np.ndarray | None = None,
@@ -145,10 +121,8 @@ def propagate(system: DiscreteSystem, inputs: np.ndarray, x0: np.ndarray | None 
               ) -> tuple[np.ndarray | None, np.ndarray | None]:
     """States ``(N, n)`` and outputs ``C x + D w`` ``(N, p)`` on the grid for inputs ``(N, m)``.
 
-    ``inputs`` may also be ``(S, N, m)``: ``S`` signals for the same system, advanced in the
-    same products; results are then ``(S, N, .)``. Outputs are formed inside the loop (p is
-    usually much smaller than n); states are put into time order only when ``return_states``.
-    Returns ``(states or None, outputs or None)``.
+    ``inputs`` may also be ``(S, N, m)``: ``S`` signals for the same system, computed in the same
+    products; results are then ``(S, N, .)``. Returns ``(states or None, outputs or None)``.
     """
     inputs = np.asarray(inputs, dtype=float)
     batched = inputs.ndim == 3
@@ -159,88 +133,83 @@ def propagate(system: DiscreteSystem, inputs: np.ndarray, x0: np.ndarray | None 
         raise SimulationError(f"the system has {system.Gamma_0.shape[1]} inputs, the signal {m}")
     if N < 1:
         raise SimulationError("the time grid is empty")
-    starts = np.zeros((S, n)) if x0 is None else np.broadcast_to(np.asarray(x0, dtype=float), (S, n))
-    C = None if output_matrix is None else np.asfortranarray(output_matrix, dtype=float)
-    D = None if feedthrough is None or C is None or not np.any(feedthrough) else np.asarray(feedthrough, float)
-    # K chunks of L steps cover the N output times 0 .. N - 1 (chunk c, step j is time c L + j);
-    # steps past the grid see zero input and, by causality, change nothing before them.
-    L = max(1, min(chunk_length or default_chunk_length(N, S), N))
+    starts = np.zeros((S, n)) if x0 is None else np.array(np.broadcast_to(np.asarray(x0, float), (S, n)))
+    rows, feed = [], []
+    if return_states:
+        rows.append(np.eye(n))
+        feed.append(np.zeros((n, m)))
+    if output_matrix is not None:
+        C = np.asarray(output_matrix, dtype=float)
+        rows.append(C)
+        feed.append(np.zeros((C.shape[0], m)) if feedthrough is None else np.asarray(feedthrough, dtype=float))
+    if not rows:
+        return None, None
+    stacked = _lifted_outputs(system.Phi, system.Gamma_0, system.Gamma_1, np.vstack(rows), np.vstack(feed),
+                              signals, starts, chunk_length or DEFAULT_CHUNK_LENGTH)
+    states = stacked[:, :, :n] if return_states else None
+    outputs = stacked[:, :, n if return_states else 0:] if output_matrix is not None else None
+    if not batched:
+        states = None if states is None else states[0]
+        outputs = None if outputs is None else outputs[0]
+    return states, outputs
+
+
+def _lifted_outputs(Phi: np.ndarray, G0: np.ndarray, G1: np.ndarray, C: np.ndarray, D: np.ndarray,
+                    signals: np.ndarray, starts: np.ndarray, L: int) -> np.ndarray:
+    """Outputs ``(S, N, q)`` of ``x_(k+1) = Phi x_k + G0 w_k + G1 w_(k+1)``, ``y_k = C x_k + D w_k``
+    by lifting into chunks of ``L`` samples (module docstring)."""
+    S, N, m = signals.shape
+    n, q = Phi.shape[0], C.shape[0]
+    L = max(1, min(L, N))
     K = -(-N // L)
     total = K * L
     padded = np.zeros((S, total + 1, m))
     padded[:, :N] = signals
-    # Inputs of step j of chunk c (times cL + j and cL + j + 1), laid out (L, K S, 2m) so that
-    # pairs[j].T is a Fortran-ordered (2m, K S) block that BLAS takes without a copy;
-    # column index c * S + signal.
-    pairs = np.empty((L, K * S, 2 * m))
-    for part, offset in ((slice(0, m), 0), (slice(m, 2 * m), 1)):
-        block = padded[:, offset:offset + total].reshape(S, K, L, m)
-        pairs[:, :, part] = block.transpose(2, 1, 0, 3).reshape(L, K * S, m)
-    gamma = np.hstack([system.Gamma_0, system.Gamma_1])
-    # 1. chunk-end responses from rest: Z = sum_j Phi^(L-1-j) Gamma pairs_j.
-    weights = np.empty((n, L, 2 * m))
-    power_gamma = gamma.copy()
-    for j in range(L - 1, -1, -1):
-        weights[:, j, :] = power_gamma
-        power_gamma = system.Phi @ power_gamma
-    from_rest = weights.reshape(n, L * 2 * m) @ pairs.transpose(0, 2, 1).reshape(L * 2 * m, K * S)
-    # 2. chunk start states, sequentially.
-    phi_L = np.linalg.matrix_power(system.Phi, L)
-    chunk_starts = np.empty((n, K * S))
-    state = starts.T.copy()
-    for c in range(K):
-        chunk_starts[:, c * S:(c + 1) * S] = state
-        state = phi_L @ state + from_rest[:, c * S:(c + 1) * S]
-    # 3. all chunks from their true starts, one product per step:
-    #    [x_(j+1); y_j] = [[Phi, Gamma_0, Gamma_1], [C, D, 0]] [x_j; w_j; w_(j+1)].
-    p = 0 if C is None else C.shape[0]
-    stacked = np.zeros((n + p, n + 2 * m))
-    stacked[:n, :n], stacked[:n, n:] = system.Phi, gamma
-    if C is not None:
-        stacked[n:, :n] = C
-        if D is not None:
-            stacked[n:, n:n + m] = D
-    state_chunks = np.empty((L, K * S, n)) if return_states else None
-    output_chunks = np.empty((L, K * S, p)) if C is not None else None
-    columns = K * S
-    parts = min(RECURRENCE_THREADS, max(1, columns // MIN_COLUMNS_PER_THREAD))
-    edges = np.linspace(0, columns, parts + 1).astype(int)
-    blocks = [slice(int(a), int(b)) for a, b in itertools.pairwise(edges)]
+    now = padded[:, :total].reshape(S * K, L * m)          # w_(c,i), row c, block i
+    following = padded[:, 1:total + 1].reshape(S * K, L * m)  # w_(c,i+1)
+    powers = [np.eye(n)]
+    for _ in range(L):
+        powers.append(Phi @ powers[-1])
+    markov_0 = [C @ power @ G0 for power in powers[:L]]
+    markov_1 = [C @ power @ G1 for power in powers[:L]]
+    toeplitz_0 = np.zeros((L * m, L * q))
+    toeplitz_1 = np.zeros((L * m, L * q))
+    free = np.empty((n, L * q))
+    for j in range(L):
+        columns = slice(j * q, (j + 1) * q)
+        free[:, columns] = (C @ powers[j]).T
+        toeplitz_0[j * m:(j + 1) * m, columns] = D.T
+        for i in range(j):
+            toeplitz_0[i * m:(i + 1) * m, columns] = markov_0[j - 1 - i].T
+            toeplitz_1[i * m:(i + 1) * m, columns] = markov_1[j - 1 - i].T
+    # Chunk-end responses from rest, then the chunk start states.
+    hold_1 = bool(np.any(G1))  # zero for a zero-order hold and in the start-state recursion
+    to_end_0 = np.vstack([(powers[L - 1 - i] @ G0).T for i in range(L)])
+    from_rest = now @ to_end_0
+    if hold_1:
+        from_rest += following @ np.vstack([(powers[L - 1 - i] @ G1).T for i in range(L)])
+    chunk_starts = _start_states(powers[L], from_rest.reshape(S, K, n), starts)
+    # outputs = now T_0 + following T_1 + starts O, accumulated in place: BLAS sees the
+    # transposes (Fortran order) of these row-major arrays, so no temporary is made.
+    outputs_t = dgemm(1.0, toeplitz_0.T, now.T)
+    if hold_1:
+        dgemm(1.0, toeplitz_1.T, following.T, 1.0, outputs_t, overwrite_c=1)
+    dgemm(1.0, free.T, chunk_starts.reshape(S * K, n).T, 1.0, outputs_t, overwrite_c=1)
+    return outputs_t.T.reshape(S, total, q)[:, :N]
 
-    def advance(block: slice) -> None:
-        width = block.stop - block.start
-        operand = np.empty((n + 2 * m, width))
-        operand[:n] = chunk_starts[:, block]
-        result = np.empty((n + p, width))
-        for j in range(L):
-            if state_chunks is not None:
-                state_chunks[j, block] = operand[:n].T
-            operand[n:] = pairs[j, block].T
-            np.matmul(stacked, operand, out=result)
-            operand[:n] = result[:n]
-            if output_chunks is not None:
-                output_chunks[j, block] = result[n:].T
 
-    if len(blocks) == 1:
-        advance(blocks[0])
-    else:
-        # The chunks are independent in this pass: each thread advances its own columns with
-        # single-threaded BLAS (matmul releases the GIL), rather than one thread calling a
-        # multi-threaded BLAS on products too small to split well.
-        pool, blas = _pool_and_blas()
-        with blas.limit(limits=1, user_api="blas"):
-            list(pool.map(advance, blocks))
-
-    def time_ordered(chunks: np.ndarray, width: int) -> np.ndarray:
-        # One copy from chunk order into time order; the padding past N stays out of view.
-        result = np.empty((S, total, width))
-        result.reshape(S, K, L, width)[...] = chunks.reshape(L, K, S, width).transpose(2, 1, 0, 3)
-        result = result[:, :N]
-        return result if batched else result[0]
-
-    states = time_ordered(state_chunks, n) if state_chunks is not None else None
-    outputs = time_ordered(output_chunks, C.shape[0]) if output_chunks is not None else None
-    return states, outputs
+def _start_states(Psi: np.ndarray, inputs: np.ndarray, first: np.ndarray) -> np.ndarray:
+    """``s_0 = first``, ``s_(c+1) = Psi s_c + inputs_c``: the states ``s_0 .. s_(K-1)``, ``(S, K, n)``."""
+    S, K, n = inputs.shape
+    if K <= START_LOOP_BELOW:
+        out = np.empty((S, K, n))
+        state = first.copy()
+        for c in range(K):
+            out[:, c] = state
+            state = state @ Psi.T + inputs[:, c]
+        return out
+    identity, zero = np.eye(n), np.zeros((n, n))
+    return _lifted_outputs(Psi, identity, zero, identity, zero, inputs, first, START_CHUNK_LENGTH)
 
 
 def propagate_systems(systems: Sequence[DiscreteSystem], inputs: np.ndarray,
