@@ -217,17 +217,20 @@ def propagate_systems(systems: Sequence[DiscreteSystem], inputs: np.ndarray,
                       x0: np.ndarray | None = None) -> np.ndarray:
     """Outputs (or states, without ``output_matrices``) of many systems on one grid, ``(S, N, .)``.
 
-    ``inputs`` is ``(N, m)`` (the same signal for every system) or ``(S, N, m)``. Each system runs
-    through the chunked recurrence of :func:`propagate`; different systems share no products.
+    ``inputs`` is ``(N, m)`` (the same signal for every system) or ``(S, N, m)``;
+    ``output_matrices`` one matrix for all systems or one per system. Each system runs through
+    the lifted recurrence of :func:`propagate`; different systems share no products.
     """
     inputs = np.asarray(inputs, dtype=float)
+    if output_matrices is None:
+        matrices: list[np.ndarray | None] = [None] * len(systems)
+    elif isinstance(output_matrices, np.ndarray) and output_matrices.ndim == 2:
+        matrices = [output_matrices] * len(systems)
+    else:
+        matrices = list(output_matrices)
     results = []
-    for index, system in enumerate(systems):
+    for index, (system, C) in enumerate(zip(systems, matrices, strict=True)):
         signal = inputs if inputs.ndim == 2 else inputs[index]
-        C = None
-        if output_matrices is not None:
-            C = output_matrices[index] if np.ndim(output_matrices) == 3 or isinstance(output_matrices, list) \
-                else output_matrices
         states, outputs = propagate(system, signal, x0, output_matrix=C, return_states=C is None)
         results.append(states if C is None else outputs)
     return np.stack(results)
