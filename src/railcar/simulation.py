@@ -167,23 +167,27 @@ def _lifted_outputs(Phi: np.ndarray, G0: np.ndarray, G1: np.ndarray, C: np.ndarr
     padded[:, :N] = signals
     now = padded[:, :total].reshape(S * K, L * m)          # w_(c,i), row c, block i
     following = padded[:, 1:total + 1].reshape(S * K, L * m)  # w_(c,i+1)
+    hold_1 = bool(np.any(G1))  # zero for a zero-order hold and in the start-state recursion
     powers = [np.eye(n)]
     for _ in range(L):
         powers.append(Phi @ powers[-1])
-    markov_0 = [C @ power @ G0 for power in powers[:L]]
-    markov_1 = [C @ power @ G1 for power in powers[:L]]
+    output_powers = [C @ power for power in powers[:L]]
+    markov_0 = [cp @ G0 for cp in output_powers]
+    markov_1 = [cp @ G1 for cp in output_powers] if hold_1 else []
     toeplitz_0 = np.zeros((L * m, L * q))
-    toeplitz_1 = np.zeros((L * m, L * q))
+    toeplitz_1 = np.zeros((L * m, L * q)) if hold_1 else None
     free = np.empty((n, L * q))
+    feed = D.T if np.any(D) else None
     for j in range(L):
         columns = slice(j * q, (j + 1) * q)
-        free[:, columns] = (C @ powers[j]).T
-        toeplitz_0[j * m:(j + 1) * m, columns] = D.T
+        free[:, columns] = output_powers[j].T
+        if feed is not None:
+            toeplitz_0[j * m:(j + 1) * m, columns] = feed
         for i in range(j):
             toeplitz_0[i * m:(i + 1) * m, columns] = markov_0[j - 1 - i].T
-            toeplitz_1[i * m:(i + 1) * m, columns] = markov_1[j - 1 - i].T
+            if toeplitz_1 is not None:
+                toeplitz_1[i * m:(i + 1) * m, columns] = markov_1[j - 1 - i].T
     # Chunk-end responses from rest, then the chunk start states.
-    hold_1 = bool(np.any(G1))  # zero for a zero-order hold and in the start-state recursion
     to_end_0 = np.vstack([(powers[L - 1 - i] @ G0).T for i in range(L)])
     from_rest = now @ to_end_0
     if hold_1:
