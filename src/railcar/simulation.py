@@ -22,11 +22,12 @@ outputs follow from its start state and its own inputs by the block-Toeplitz rel
 so the outputs of all chunks are three matrix products, ``Y = W T_0 + W' T_1 + S O``, with the
 Markov blocks ``C Phi^k Gamma`` in ``T_0, T_1`` and ``C Phi^j`` in ``O``; ``Y`` comes out in time
 order. The chunk start states obey their own recurrence ``s_(c+1) = Phi^L s_c + Z_c`` (``Z`` one
-more product), which is solved the same way with a short chunk, recursively, until a few dozen
-steps remain. States, when asked for, are outputs with ``C = I``. Nothing is approximated: the
-arithmetic is that of the plain recurrence, summed in another order. ``benchmarks/simulation.py``
-compares it with ``control.forced_response`` and ``scipy.signal.lsim`` on the same work. Batches
-of input signals are more rows of the same products.
+more product), solved on two levels: about sqrt(K) groups whose ends from rest are one product,
+a short loop over the group starts, then all groups advanced together, one product per step.
+States, when asked for, are outputs with ``C = I``. Nothing is approximated: the arithmetic is
+that of the plain recurrence, summed in another order. ``benchmarks/simulation.py`` compares it
+with ``control.forced_response`` and ``scipy.signal.lsim`` on the same work. Batches of input
+signals are more rows of the same products.
 """
 
 from __future__ import annotations
@@ -109,9 +110,7 @@ def discretize(A: np.ndarray, B: np.ndarray, dt: float, hold: str = "foh") -> Di
 #: Samples per chunk of the lifted recurrence: the block-Toeplitz products grow with L, the
 #: start-state recursion shrinks with it; 16 measured best for 50 states and 4 to 40 outputs.
 DEFAULT_CHUNK_LENGTH = 16
-#: Chunk length of the recursion for the chunk start states, and the count below which that
-#: recursion is finished by a plain loop.
-START_CHUNK_LENGTH = 8
+#: Below this many chunks their start states come from a plain loop, above it from two levels.
 START_LOOP_BELOW = 128
 
 
@@ -203,7 +202,12 @@ def _lifted_outputs(Phi: np.ndarray, G0: np.ndarray, G1: np.ndarray, C: np.ndarr
 
 
 def _start_states(Psi: np.ndarray, inputs: np.ndarray, first: np.ndarray) -> np.ndarray:
-    """``s_0 = first``, ``s_(c+1) = Psi s_c + inputs_c``: the states ``s_0 .. s_(K-1)``, ``(S, K, n)``."""
+    """``s_0 = first``, ``s_(c+1) = Psi s_c + inputs_c``: the states ``s_0 .. s_(K-1)``, ``(S, K, n)``.
+
+    Two levels: the K steps are grouped into about sqrt(K) groups; the group ends from rest are one
+    product, the group starts a short loop, and then all groups advance together, one product of
+    ``Psi`` with all group columns per step, for about sqrt(K) steps.
+    """
     S, K, n = inputs.shape
     if K <= START_LOOP_BELOW:
         out = np.empty((S, K, n))
@@ -212,8 +216,29 @@ def _start_states(Psi: np.ndarray, inputs: np.ndarray, first: np.ndarray) -> np.
             out[:, c] = state
             state = state @ Psi.T + inputs[:, c]
         return out
-    identity, zero = np.eye(n), np.zeros((n, n))
-    return _lifted_outputs(Psi, identity, zero, identity, zero, inputs, first, START_CHUNK_LENGTH)
+    G = int(np.ceil(np.sqrt(K)))  # steps per group
+    H = -(-K // G)  # groups
+    padded = np.zeros((S, G * H, n))
+    padded[:, :K] = inputs
+    grouped = padded.reshape(S * H, G, n)
+    powers = [np.eye(n)]
+    for _ in range(G):
+        powers.append(Psi @ powers[-1])
+    to_end = np.vstack([powers[G - 1 - i].T for i in range(G)])
+    ends = (grouped.reshape(S * H, G * n) @ to_end).reshape(S, H, n)
+    group_starts = np.empty((S, H, n))
+    state = first.copy()
+    psi_G_t = powers[G].T
+    for h in range(H):
+        group_starts[:, h] = state
+        state = state @ psi_G_t + ends[:, h]
+    out = np.empty((S * H, G, n))
+    current = group_starts.reshape(S * H, n)
+    psi_t = np.ascontiguousarray(Psi.T)
+    for i in range(G):
+        out[:, i] = current
+        current = current @ psi_t + grouped[:, i]
+    return out.reshape(S, G * H, n)[:, :K]
 
 
 def propagate_systems(systems: Sequence[DiscreteSystem], inputs: np.ndarray,
