@@ -207,4 +207,7 @@ def test_modes_sorted_and_energy_shares(wheelset_plant):
     hunting = min((m for m in modes if m.eigenvalue.imag > 0), key=lambda m: m.damping_ratio)
     # The least damped oscillation at 300 km/h is a bogie hunting mode of a few hertz.
     assert 2.0 < hunting.frequency_hz < 8.0 and 0 < hunting.damping_ratio < 0.1
-    assert any(d.startswith(("y_b", "alpha_b", "y_", "alpha_")) for d in hunting.dominant_dofs)
+    # It lives in the running gear (bogies and wheelsets), not in the car body.
+    car_share = sum(hunting.energy_shares[d] for d in ("y_c", "alpha_c", "theta_c"))
+    assert car_share < 0.5
+    assert not any(d.endswith("_c") for d in hunting.dominant_dofs)

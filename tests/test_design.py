@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 import scipy.io
 import scipy.linalg
+from helpers import FREQUENCIES, frequency_response_error
 from scipy.optimize import linear_sum_assignment
 
 from railcar.analysis import balance_state_space
@@ -27,7 +28,6 @@ from railcar.manifold import TimeVaryingManifold
 from railcar.plant import LinearPlant, build_plant
 
 SPEED = 300 / 3.6
-FREQUENCIES = np.logspace(-2, 4, 60)
 
 
 def matching_error(actual, predicted):
@@ -38,9 +38,7 @@ def matching_error(actual, predicted):
 
 
 def realization_error(controller):
-    fraction, realization = controller.fraction, controller.realization
-    return max(np.linalg.norm(realization.frequency_response(1j * w) - fraction(1j * w), 2)
-               / np.linalg.norm(fraction(1j * w), 2) for w in FREQUENCIES)
+    return frequency_response_error(controller.realization, controller.fraction)
 
 
 @pytest.fixture(scope="module")

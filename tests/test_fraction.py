@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import slycot
+from helpers import FREQUENCIES
+from helpers import frequency_response_error as max_relative_error
 
 from railcar.fraction import FractionError, LeftMatrixFraction, determinant_roots
-
-FREQUENCIES = np.logspace(-2, 4, 60)
 
 
 def random_fraction(rng, r=3, m=2, nu=3, time_scale=1.0, proper_degree=None):
@@ -16,11 +16,6 @@ def random_fraction(rng, r=3, m=2, nu=3, time_scale=1.0, proper_degree=None):
     D[nu] += 3 * np.eye(r)  # well conditioned leading coefficient: row reduced
     N = rng.standard_normal(((proper_degree if proper_degree is not None else nu) + 1, r, m))
     return LeftMatrixFraction(D, N, time_scale)
-
-
-def max_relative_error(realization, fraction, frequencies=FREQUENCIES):
-    return max(np.linalg.norm(realization.frequency_response(1j * w) - fraction(1j * w), 2)
-               / np.linalg.norm(fraction(1j * w), 2) for w in frequencies)
 
 
 @pytest.mark.parametrize("time_scale", [1.0, 1e-2])

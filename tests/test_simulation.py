@@ -97,9 +97,7 @@ def test_stiff_system_stays_exact(hold):
     t = time_grid(2.0, 1e-3)
     result = simulate_linear_system(A, B, C, np.zeros((2, 1)), t, np.ones((len(t), 1)), hold=hold)
     expected = np.column_stack([1 - np.exp(-1e5 * t), 1 - np.exp(-t)])
-    expected[0] = 0.0
-    if hold == "foh":
-        expected = expected  # a constant input is the same under both holds
+    expected[0] = 0.0  # a constant input is the same under both holds
     assert np.max(np.abs(result.outputs[1:] - expected[1:])) < 1e-12
     assert np.all(np.isfinite(result.states))
 
