@@ -170,9 +170,8 @@ class SlidingManifoldController:
 
     ``D[k]`` are ``D_0 .. D_nu`` (``D_0`` only enters condition (10) and ``N_rho``),
     ``N_bar[k]`` are ``N_bar_0 .. N_bar_(rho-1)``, ``N[k]`` are ``N_0 .. N_rho``.
-    ``neglected_markov`` maps ``k < rho`` to ``||H_k|| w_f^(rho - k) / ||H_rho||`` at the
-    boundary-layer frequency ``w_f = 1 / eps``: the size, relative to the term designed for,
-    of each lower Markov parameter that the design neglected (empty when none).
+    ``lower_markov_norms`` are ``||H_k||`` for ``k < rho``; :attr:`neglected_markov` states their
+    size at the boundary-layer frequency ``1 / eps`` relative to the term designed for.
     """
 
     plant: RailcarPlant = field(repr=False)
@@ -186,9 +185,15 @@ class SlidingManifoldController:
     W: np.ndarray = field(repr=False)
     assumptions: AssumptionReport = field(repr=False)
     warnings: tuple[str, ...] = ()
-    neglected_markov: dict[int, float] = field(default_factory=dict)
     plant_zeros: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
     lower_markov_norms: tuple[float, ...] = ()
+
+    @property
+    def neglected_markov(self) -> dict[int, float]:
+        """``k -> ||H_k|| (1 / eps)^(rho - k) / ||H_rho||`` for each non-zero lower Markov parameter."""
+        scale = np.linalg.norm(self.H_rho, 2)
+        return {k: float(norm / self.eps ** (self.rho - k) / scale)
+                for k, norm in enumerate(self.lower_markov_norms, start=1) if norm > 0}
 
     @property
     def n_channels(self) -> int:
@@ -280,9 +285,7 @@ class SlidingManifoldController:
 
     def with_eps(self, eps: float) -> SlidingManifoldController:
         """The same design with another eps (all other matrices unchanged)."""
-        eps = _check_eps(eps)
-        neglected = {k: v * (self.eps / eps) ** (self.rho - k) for k, v in self.neglected_markov.items()}
-        return dataclasses.replace(self, eps=eps, neglected_markov=neglected)
+        return dataclasses.replace(self, eps=_check_eps(eps))
 
 
 def _monic_stack(N_bar: np.ndarray) -> np.ndarray:
@@ -407,7 +410,7 @@ class SlidingManifoldDesigner:
         controller = SlidingManifoldController(
             plant=plant, rho=rho, nu=nu, eps=1.0, H_rho=H_rho, D=D, N_bar=N_bar, N=N, W=W,
             assumptions=AssumptionReport(tuple(checks)), warnings=tuple(warnings),
-            neglected_markov={}, plant_zeros=zeros, lower_markov_norms=neglected_norms)
+            plant_zeros=zeros, lower_markov_norms=neglected_norms)
         if self.eps is not None:
             eps = _check_eps(self.eps)
         else:
@@ -416,11 +419,6 @@ class SlidingManifoldDesigner:
             if largest is not None:
                 eps = min(eps, largest / 2.0)
         controller = controller.with_eps(eps)
-        if neglected_norms:
-            H_norm = np.linalg.norm(H_rho, 2)
-            neglected = {k + 1: float(norm / eps ** (rho - k - 1) / H_norm)
-                         for k, norm in enumerate(neglected_norms) if norm > 0}
-            controller = dataclasses.replace(controller, neglected_markov=neglected)
         margin = controller.closed_loop_max_real_eigenvalue
         stable = AssumptionCheck("closed_loop_stable", margin < 0,
                                  f"largest real part of the closed-loop poles {margin:.6g} 1/s at eps = {eps:.4g}",
