@@ -24,6 +24,7 @@ import scipy.linalg
 import scipy.signal
 
 from .errors import RailcarError
+from .simulation import discretize
 
 DEFAULT_BAND_HZ = (0.5, 10.0)
 DEFAULT_ORDER = 2
@@ -103,7 +104,8 @@ class BandLimitedNoise:
         values = np.zeros(t.shape)
         active = t >= 0
         index = np.minimum(np.floor(t[active] / self.noise_interval).astype(int), len(samples) - 1)
-        offset = t[active] - index * self.noise_interval
+        # floor(t / h) h may exceed t by a rounding error: such an offset is zero.
+        offset = np.maximum(t[active] - index * self.noise_interval, 0.0)
         result = np.empty(index.shape)
         # One exponential per distinct offset: delayed copies on an even grid share a few.
         keys = np.round(offset / self.noise_interval * 2**40)
@@ -118,11 +120,12 @@ class BandLimitedNoise:
 
 
 def _zoh(A: np.ndarray, B: np.ndarray, delta: float) -> tuple[np.ndarray, np.ndarray]:
-    n, m = B.shape
-    augmented = np.zeros((n + m, n + m))
-    augmented[:n, :n], augmented[:n, n:] = A * delta, B * delta
-    exponential = scipy.linalg.expm(augmented)
-    return exponential[:n, :n], exponential[:n, n:]
+    """State map over ``delta`` seconds with the input held: :func:`railcar.simulation.discretize`,
+    and the identity at ``delta = 0`` (a time exactly on the noise grid)."""
+    if delta == 0.0:
+        return np.eye(A.shape[0]), np.zeros_like(B)
+    step = discretize(A, B, delta, "zoh")
+    return step.Phi, step.Gamma_0
 
 
 @dataclass(frozen=True)
