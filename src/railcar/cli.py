@@ -27,16 +27,11 @@ from .analysis import (
 )
 from .errors import RailcarError, SpeedError
 from .export import EXPORT_FORMATS, export_controller, export_plant
-from .parameters import VehicleParameters, load_vehicle
-from .plant import build_plant
+from .parameters import load_vehicle
+from .plant import KMH_PER_M_S, build_plant
 from .stability import critical_speed, speed_grid, stability_sweep
 
-KMH_PER_M_S = 3.6
 EXIT_USAGE = 2
-
-
-def _vehicle(params: str | None) -> VehicleParameters:
-    return load_vehicle(params)
 
 
 def _speed_m_s(speed_kmh: float, option: str = "--speed") -> float:
@@ -73,7 +68,7 @@ def cli() -> None:
 @json_option
 def model(speed: float, sensors: str, params: str | None, as_json: bool) -> None:
     """The 34-state plant at one speed: modes, relative degree, zeros, controllability."""
-    vehicle = _vehicle(params)
+    vehicle = load_vehicle(params)
     plant = build_plant(vehicle, _speed_m_s(speed), sensors)
     degree = relative_degree(plant)
     zeros = invariant_zeros(plant)
@@ -152,7 +147,7 @@ def _mode_json(mode) -> dict[str, Any]:
 def stability(from_kmh: float, to_kmh: float, step_kmh: float, plot_path: str | None,
               params: str | None, as_json: bool) -> None:
     """Passive stability versus speed and the critical (hunting) speed."""
-    vehicle = _vehicle(params)
+    vehicle = load_vehicle(params)
     if to_kmh < from_kmh:
         raise SpeedError(f"speed range is empty: --from {from_kmh:g} km/h is above --to {to_kmh:g} km/h")
     grid = speed_grid(_speed_m_s(from_kmh, "--from"), _speed_m_s(to_kmh, "--to"),
@@ -202,7 +197,7 @@ def stability(from_kmh: float, to_kmh: float, step_kmh: float, plot_path: str | 
 @params_option
 def export(speed: float, sensors: str, file_format: str, file: str, params: str | None) -> None:
     """Write the plant (matrices and names) to FILE as MATLAB .mat or JSON."""
-    plant = build_plant(_vehicle(params), _speed_m_s(speed), sensors)
+    plant = build_plant(load_vehicle(params), _speed_m_s(speed), sensors)
     export_plant(plant, file, file_format)
     click.echo(f"wrote {file} ({file_format}, {plant.n_states} states, sensors {plant.sensors.name})",
                err=True)
@@ -245,7 +240,7 @@ def design(speed: float, sensors: str, eps: float | None, nu: int | None, rho: i
     """Design the paper's sliding-manifold output feedback (Theorem 1) for one sensor layout."""
     from .design import SlidingManifoldDesigner, max_stable_eps
 
-    plant = build_plant(_vehicle(params), _speed_m_s(speed), sensors)
+    plant = build_plant(load_vehicle(params), _speed_m_s(speed), sensors)
     designer = SlidingManifoldDesigner(nu=nu, rho=rho, sliding_poles=_parse_poles(sliding_poles),
                                        boundary_layer=boundary_layer, eps=eps, proceed=proceed)
     controller = designer.design(plant)
@@ -330,7 +325,7 @@ def reproduce(out_dir: str, speed: float, seed: int, duration: float, dt: float,
 
     config = ExperimentConfig(speed_m_s=_speed_m_s(speed), seed=seed, duration=duration, dt=dt,
                               band_hz=(band[0], band[1]), target_peak_displacement_m=target_mm * 1e-3)
-    result = run_paper_experiment(_vehicle(params), config)
+    result = run_paper_experiment(load_vehicle(params), config)
     written = write_reproduction(result, out_dir)
     data = summary(result)
     if as_json:

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .analysis import balance_state_space
 from .fraction import StateSpaceRealization
 from .plant import RailcarPlant
 
@@ -180,13 +181,6 @@ def equivalent_closed_loop_matrix(A: np.ndarray, B: np.ndarray, C: np.ndarray, D
     return closed
 
 
-def _balanced_plant(plant):
-    from .analysis import balance_state_space
-
-    A, B, C, scale = balance_state_space(plant.A, plant.B, plant.C)
-    return A, B, C, scale
-
-
 def equivalent_closed_loop(plant, D: np.ndarray, N: np.ndarray, eps: float,
                            derivative_rtol: float = 1e-9) -> ClosedLoop:
     """The closed loop in the eps-robust coordinates of :func:`equivalent_closed_loop_matrix`,
@@ -199,7 +193,7 @@ def equivalent_closed_loop(plant, D: np.ndarray, N: np.ndarray, eps: float,
     terms, since it enters like u). An input group is dropped when
     ``||Q_w,m|| > derivative_rtol * ||Q_w,0||`` for some m >= 1.
     """
-    A, B, C, scale = _balanced_plant(plant)
+    A, B, C, scale = balance_state_space(plant.A, plant.B, plant.C)
     n, r = A.shape[0], B.shape[1]
     nu, rho = D.shape[0] - 1, N.shape[0] - 1
     closed = equivalent_closed_loop_matrix(A, B, C, D, N, eps)

@@ -23,7 +23,7 @@ from .errors import RailcarError
 from .metrics import RunMetrics, ratios, run_metrics
 from .model import wheelset_delays
 from .parameters import VehicleParameters
-from .plant import RailcarPlant, build_plant, check_speed
+from .plant import KMH_PER_M_S, RailcarPlant, build_plant, check_speed
 from .simulation import SimulationResult, simulate_linear_system, time_grid
 
 RUNS = ("open_loop", "colocated", "non_colocated")
@@ -34,7 +34,7 @@ LAYOUT_OF_RUN = {"colocated": "wheelset", "non_colocated": "bogie"}
 class ExperimentConfig:
     """Settings of the paper's experiment; defaults are those of ``railcar reproduce``."""
 
-    speed_m_s: float = 300.0 / 3.6
+    speed_m_s: float = 300.0 / KMH_PER_M_S
     seed: int = 0
     duration: float = 10.0
     dt: float = 1.0e-3
@@ -115,7 +115,7 @@ def run_paper_experiment(params: VehicleParameters, config: ExperimentConfig | N
     plants = {layout: build_plant(params, speed, layout) for layout in ("wheelset", "bogie")}
     passive = plants["wheelset"]
     if np.max(np.linalg.eigvals(passive.A).real) >= 0:
-        raise RailcarError(f"the passive vehicle is unstable at {speed * 3.6:.1f} km/h: the open-loop "
+        raise RailcarError(f"the passive vehicle is unstable at {speed * KMH_PER_M_S:.1f} km/h: the open-loop "
                            "disturbance cannot be scaled to a displacement target")
     first = simulate_open_loop(passive, time, unit, config.hold)
     scale = config.target_peak_displacement_m / np.max(np.abs(first.signal("y_1")))
@@ -139,7 +139,7 @@ def summary(result: ExperimentResult) -> dict[str, Any]:
     out: dict[str, Any] = {
         "vehicle": result.params.name,
         "speed_m_s": result.config.speed_m_s,
-        "speed_km_h": result.config.speed_m_s * 3.6,
+        "speed_km_h": result.config.speed_m_s * KMH_PER_M_S,
         "seed": result.config.seed,
         "duration_s": result.config.duration,
         "dt_s": result.config.dt,

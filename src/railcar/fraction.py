@@ -206,6 +206,19 @@ class LeftMatrixFraction:
         """Roots of ``det D(tau s)``: :func:`determinant_roots` of D, divided by tau."""
         return determinant_roots(self.denominator) / self.time_scale
 
+    def _proper_structure(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Row degrees and leading row coefficients of D, the scaled numerator padded to the degree
+        of D, and the feedthrough ``D_inf = D_hr^-1 N_hr`` (proper fractions only)."""
+        if not self.is_proper():
+            raise FractionError("the fraction is not proper: a numerator row has a higher degree "
+                                "than the denominator row, so no state-space realisation exists")
+        degrees, leading = self._row_structure()
+        numerator = np.zeros((degrees.max() + 1, self.n_outputs, self.n_inputs))
+        scaled = self.scaled_numerator()
+        numerator[: scaled.shape[0]] = scaled[: degrees.max() + 1]
+        leading_numerator = np.array([numerator[degrees[i], i] for i in range(self.n_outputs)])
+        return degrees, leading, numerator, np.linalg.solve(leading, leading_numerator)
+
     def evaluation_condition(self, s: complex) -> float:
         """``||D_inf|| / ||G(s)||``: how much a state-space form must cancel at ``s``.
 
@@ -213,28 +226,16 @@ class LeftMatrixFraction:
         is large the two terms nearly cancel, and double precision gives at best
         ``eps_machine`` times this ratio of relative accuracy.
         """
-        degrees, leading = self._row_structure()
-        numerator = self.scaled_numerator()
-        padded = np.zeros((max(degrees.max(), numerator.shape[0] - 1) + 1, *numerator.shape[1:]))
-        padded[: numerator.shape[0]] = numerator
-        leading_numerator = np.array([padded[degrees[i], i] for i in range(self.n_outputs)])
-        feedthrough = np.linalg.solve(leading, leading_numerator)
+        feedthrough = self._proper_structure()[3]
         return float(np.linalg.norm(feedthrough, 2) / np.linalg.norm(self(s), 2))
 
     # ----------------------------------------------------------------- realisation
     def realization(self, balance: bool = True) -> StateSpaceRealization:
         """The observer-form realisation of the module docstring, of order ``sum(row degrees of D)``."""
-        if not self.is_proper():
-            raise FractionError("the fraction is not proper: a numerator row has a higher degree "
-                                "than the denominator row, so no state-space realisation exists")
-        degrees, leading = self._row_structure()
+        degrees, leading, numerator, feedthrough = self._proper_structure()
         r, m = self.n_outputs, self.n_inputs
-        numerator = np.zeros((degrees.max() + 1, r, m))
-        scaled = self.scaled_numerator()
-        numerator[: scaled.shape[0]] = scaled[: degrees.max() + 1]
         n = int(degrees.sum())
         offsets = np.concatenate([[0], np.cumsum(degrees)])
-        leading_numerator = np.array([numerator[degrees[i], i] for i in range(r)])
         A0, C0 = np.zeros((n, n)), np.zeros((r, n))
         D_lr, N_lr = np.zeros((n, r)), np.zeros((n, m))
         for i in range(r):
@@ -247,7 +248,6 @@ class LeftMatrixFraction:
                 D_lr[start + j] = self.denominator[k - 1 - j, i]
                 N_lr[start + j] = numerator[k - 1 - j, i]
         leading_inverse = np.linalg.inv(leading)
-        feedthrough = leading_inverse @ leading_numerator
         A_p = A0 - D_lr @ leading_inverse @ C0
         B_p = N_lr - D_lr @ feedthrough
         C = leading_inverse @ C0

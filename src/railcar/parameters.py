@@ -128,6 +128,14 @@ def _closest_name(key: str) -> str:
     return matches[0] if matches else PARAMETER_NAMES[0]
 
 
+def _check_known(values: Mapping[str, Any]) -> None:
+    """Raise for the first key that is not a parameter name, suggesting the closest one."""
+    for key in values:
+        if key not in SPEC_BY_NAME:
+            raise ParameterError(f"unknown parameter {key!r} (did you mean {_closest_name(key)!r}?)",
+                                 key=key, value=values[key])
+
+
 def _check_value(name: str, value: object) -> float:
     """Return ``value`` as a float after checking its type, finiteness and range."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
@@ -222,11 +230,7 @@ class VehicleParameters:
                      description: str = "", sources: Mapping[str, str] | None = None
                      ) -> VehicleParameters:
         """Build from a mapping of parameter name to number, checking for unknown and missing keys."""
-        for key in values:
-            if key not in SPEC_BY_NAME:
-                raise ParameterError(
-                    f"unknown parameter {key!r} (did you mean {_closest_name(key)!r}?)",
-                    key=key, value=values[key])
+        _check_known(values)
         missing = [spec.name for spec in PARAMETER_SPECS if spec.name not in values]
         if missing:
             raise ParameterError(f"missing parameter {missing[0]!r} "
@@ -318,11 +322,7 @@ class VehicleParameters:
         Note that ``F_u`` (gravitational stiffness) is a parameter of its own:
         changing ``gamma`` does not change it; use :meth:`axle_load` to recompute.
         """
-        for key in changes:
-            if key not in SPEC_BY_NAME:
-                raise ParameterError(
-                    f"unknown parameter {key!r} (did you mean {_closest_name(key)!r}?)",
-                    key=key, value=changes[key])
+        _check_known(changes)
         return dataclasses.replace(self, **changes)
 
     def as_dict(self) -> dict[str, float]:

@@ -74,6 +74,10 @@ SIGNAL_UNITS: dict[str, str] = {
 }
 
 
+#: km/h per m/s: the command line, figures and reports speak km/h, the API m/s.
+KMH_PER_M_S = 3.6
+
+
 def check_speed(speed_m_s: float) -> float:
     """Return the speed as a float, or raise :class:`SpeedError` if it is not finite and positive."""
     try:

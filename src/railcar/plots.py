@@ -13,9 +13,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from .files import write_bytes_atomically
+from .plant import KMH_PER_M_S
 from .stability import CriticalSpeed, StabilityPoint
-
-KMH_PER_M_S = 3.6
 
 
 def save_figure(figure: plt.Figure, path: str | os.PathLike[str]) -> None:

@@ -18,6 +18,7 @@ import numpy as np
 
 from .experiment import RUNS, ExperimentResult, summary
 from .files import write_text_atomically
+from .plant import KMH_PER_M_S
 from .plots import plt, save_figure
 
 STYLE = {
@@ -68,7 +69,7 @@ def figure(result: ExperimentResult, signal: str, scale: float, label: str, titl
     top.set_ylabel(label)
     bottom.set_ylabel(f"net force u_{index + 1} + d_{index + 1} {unit}" if control else f"closed loops only {unit}")
     bottom.set_xlabel("time [s]")
-    top.set_title(f"{title}\n{result.params.name}, {result.config.speed_m_s * 3.6:.0f} km/h, seed "
+    top.set_title(f"{title}\n{result.params.name}, {result.config.speed_m_s * KMH_PER_M_S:.0f} km/h, seed "
                   f"{result.config.seed}")
     for axis in (top, bottom):
         axis.grid(True, alpha=0.3)
@@ -146,7 +147,7 @@ def report_markdown(result: ExperimentResult, files: dict[str, str]) -> str:
     """The report: setup, design data, assumption report, metrics, figures and the paper's claims."""
     config, s = result.config, summary(result)
     lines = [f"# Reproduction of Section 4 of Cavallo, Natale and Capasso on {result.params.name}", ""]
-    lines += [f"Speed {config.speed_m_s * 3.6:.1f} km/h ({config.speed_m_s:.3f} m/s); {config.duration:g} s "
+    lines += [f"Speed {config.speed_m_s * KMH_PER_M_S:.1f} km/h ({config.speed_m_s:.3f} m/s); {config.duration:g} s "
               f"simulated with a step of {config.dt * 1e3:g} ms, exact discretisation, "
               f"{'first' if config.hold == 'foh' else 'zero'}-order hold on the disturbance; seed {config.seed}.",
               "",
