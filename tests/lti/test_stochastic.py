@@ -11,6 +11,7 @@ from railcar.errors import SimulationError
 from railcar.lti.stochastic import (
     ColouredSource,
     psd_variance,
+    stability_and_covariance,
     stationary_covariance,
     white_noise_discretisation,
 )
@@ -42,6 +43,35 @@ def test_badly_scaled_covariance_is_balanced():
 def test_covariance_needs_a_stable_system():
     with pytest.raises(SimulationError, match="not asymptotically stable"):
         stationary_covariance(np.array([[0.1]]), np.array([[1.0]]))
+
+
+def random_stable_system(seed: int, n: int = 12, m: int = 3, p: int = 4, shift: float = 0.5):
+    """A random system with complex and real poles, its abscissa set to -shift, and a diagonal
+    similarity ``T`` of eight decades that scales it badly."""
+    rng = np.random.default_rng(seed)
+    A = rng.standard_normal((n, n))
+    A -= (np.max(np.linalg.eigvals(A).real) + shift) * np.eye(n)
+    return A, rng.standard_normal((n, m)), rng.standard_normal((p, n)), np.diag(10.0 ** rng.uniform(-4, 4, n))
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_one_schur_form_gives_the_eigenvalues_and_the_lyapunov_solution(seed):
+    """On the badly scaled system, against numpy's eigenvalues and scipy's Lyapunov solution of the
+    well-scaled one mapped through the similarity (P -> T P T^T, C P C^T invariant)."""
+    A, B, C, T = random_stable_system(seed)
+    T_inv = np.linalg.inv(T)
+    abscissa, P = stability_and_covariance(T @ A @ T_inv, T @ B)
+    assert abscissa == pytest.approx(np.max(np.linalg.eigvals(A).real), rel=1e-9)
+    reference = scipy.linalg.solve_continuous_lyapunov(A, -B @ B.T)
+    assert np.allclose(T_inv @ P @ T_inv, reference, rtol=1e-9, atol=1e-12 * np.max(np.abs(reference)))
+    _, outputs = stability_and_covariance(T @ A @ T_inv, T @ B, C @ T_inv)
+    assert np.allclose(outputs, C @ reference @ C.T, rtol=1e-9, atol=1e-12 * np.max(np.abs(C @ reference @ C.T)))
+
+
+def test_unstable_system_gives_its_abscissa_and_no_covariance():
+    A, B, C, _ = random_stable_system(7, shift=-0.3)
+    abscissa, P = stability_and_covariance(A, B, C)
+    assert P is None and abscissa == pytest.approx(0.3, rel=1e-9)
 
 
 def test_white_noise_discretisation_against_quadrature():

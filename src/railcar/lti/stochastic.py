@@ -26,6 +26,7 @@ __all__ = [
     "delayed_branches_covariance",
     "driven_system",
     "psd_variance",
+    "stability_and_covariance",
     "stationary_covariance",
     "white_noise_discretisation",
 ]
@@ -35,19 +36,42 @@ __all__ = [
 DERIVATIVE_EXISTS_RTOL = 1e-12
 
 
+def stability_and_covariance(A: np.ndarray, B: np.ndarray, C: np.ndarray | None = None
+                             ) -> tuple[float, np.ndarray | None]:
+    """The spectral abscissa of A (1/s) and, when A is Hurwitz, the stationary covariance ``P`` of
+    ``x' = A x + B n`` (``A P + P A^T + B B^T = 0``), or of the outputs ``C x`` (``C P C^T``) when C
+    is given; both from one real Schur form of the balanced A (Bartels-Stewart:
+    ``T Y + Y T^T = -W W^T``, ``W = Z^T B``, by LAPACK ``trsyl``; ``P = Z Y Z^T``). ``None`` for an
+    unstable A."""
+    A, B = np.asarray(A, dtype=float), np.asarray(B, dtype=float)
+    if A.size == 0:
+        return -np.inf, np.zeros((0, 0) if C is None else (len(C), len(C)))
+    A_b, B_b, C_b, scale = balance_state_space(A, B, None if C is None else np.asarray(C, dtype=float))
+    T, Z = scipy.linalg.schur(A_b, output="real")
+    # A 2 x 2 block of a complex pair has equal diagonal entries, the pair's real part.
+    abscissa = float(np.max(np.diag(T)))
+    if not abscissa < 0:
+        return abscissa, None
+    W = Z.T @ B_b
+    Y, factor, info = scipy.linalg.lapack.dtrsyl(T, T, -(W @ W.T), trana="N", tranb="T", isgn=1)
+    if info < 0:
+        raise SimulationError(f"LAPACK trsyl failed (argument {-info})")
+    Y = 0.5 * (Y + Y.T) / factor
+    if C is not None:
+        V = C_b @ Z
+        return abscissa, V @ Y @ V.T
+    return abscissa, (Z @ Y @ Z.T) * scale[:, np.newaxis] * scale[np.newaxis, :]
+
+
 def stationary_covariance(A: np.ndarray, B: np.ndarray) -> np.ndarray:
     """The stationary covariance ``P`` of ``x' = A x + B n``, n unit white noise:
-    ``A P + P A^T + B B^T = 0`` (scipy ``solve_continuous_lyapunov`` on the balanced A, mapped
-    back). Raises :class:`~railcar.errors.SimulationError` unless A is Hurwitz."""
-    A, B = np.asarray(A, dtype=float), np.asarray(B, dtype=float)
-    abscissa = float(np.max(np.linalg.eigvals(A).real)) if A.size else -np.inf
-    if not abscissa < 0:
+    ``A P + P A^T + B B^T = 0`` (:func:`stability_and_covariance`). Raises
+    :class:`~railcar.errors.SimulationError` unless A is Hurwitz."""
+    abscissa, P = stability_and_covariance(A, B)
+    if P is None:
         raise SimulationError(f"no stationary covariance: the system is not asymptotically stable "
                               f"(spectral abscissa {abscissa:.3g} 1/s)")
-    A_b, B_b, _, scale = balance_state_space(A, B)
-    P_b = scipy.linalg.solve_continuous_lyapunov(A_b, -B_b @ B_b.T)
-    P_b = 0.5 * (P_b + P_b.T)
-    return P_b * scale[:, np.newaxis] * scale[np.newaxis, :]
+    return P
 
 
 def white_noise_discretisation(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:

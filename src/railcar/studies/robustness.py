@@ -43,7 +43,7 @@ from ..dynamics import FLOOR_ACCELERATIONS, PAPER_SPEED_M_S, build_plant, critic
 from ..dynamics.plant import APPLIED_FORCES, PLAUSIBLE_SPEED_M_S, RailcarPlant
 from ..errors import DesignError, ExperimentError, RailcarError
 from ..evaluation import DEFAULT_HARDWARE, Hardware
-from ..lti.stochastic import stationary_covariance
+from ..lti.stochastic import stability_and_covariance
 from ..parallel import run_tasks
 from ..units import as_integer, as_speed, kmh_to_m_s, m_s_to_kmh
 from ..vehicle import SampleSet, UncertaintyModel, VehicleParameters, load_uncertainty
@@ -133,27 +133,21 @@ def _loop_matrix(controller: Controller | None, plant: RailcarPlant):
     return (PassiveController(plant) if controller is None else controller).closed_loop(plant)
 
 
-def _h2_figures(loop, plant: RailcarPlant, active: bool) -> dict[str, float]:
-    """rms of wheelsets, floor and force under independent unit white forces (Lyapunov)."""
-    P = stationary_covariance(loop.A, loop.B["disturbance"])
+def _h2_rows(loop, plant: RailcarPlant, active: bool) -> tuple[np.ndarray, dict[str, slice]]:
+    """The outputs of the H2 figures (wheelsets, floor points, forces) as rows of one matrix."""
     performance = list(loop.output_names["performance"])
     C = loop.C["performance"]
-
-    def rms(rows: Sequence[str]) -> float:
-        picked = C[[performance.index(r) for r in rows]]
-        return float(np.sqrt(np.max(np.einsum("ij,jk,ik->i", picked, P, picked))))
-
-    figures = {"h2_wheelset_rms_m": rms([f"y_{w}" for w in "1234"]),
-               "h2_floor_acc_rms_m_s2": rms(FLOOR_ACCELERATIONS)}
+    groups = {"h2_wheelset_rms_m": [C[performance.index(f"y_{w}")] for w in "1234"],
+              "h2_floor_acc_rms_m_s2": [C[performance.index(n)] for n in FLOOR_ACCELERATIONS]}
     if active:
-        if plant.actuator is not None:
-            figures["h2_force_rms_n"] = rms(APPLIED_FORCES)
-        else:
-            control = loop.C["control"]
-            figures["h2_force_rms_n"] = float(np.sqrt(np.max(np.einsum("ij,jk,ik->i", control, P, control))))
-    else:
-        figures["h2_force_rms_n"] = 0.0
-    return figures
+        groups["h2_force_rms_n"] = ([C[performance.index(n)] for n in APPLIED_FORCES] if plant.actuator is not None
+                                    else list(loop.C["control"]))
+    rows, where, start = [], {}, 0
+    for key, group in groups.items():
+        rows.extend(group)
+        where[key] = slice(start, start + len(group))
+        start += len(group)
+    return np.array(rows), where
 
 
 def evaluate_vehicle(vehicle: VehicleParameters, controllers: dict[str, Controller | None], config: RobustnessConfig
@@ -173,7 +167,11 @@ def evaluate_vehicle(vehicle: VehicleParameters, controllers: dict[str, Controll
                 plants[key] = evaluation_plant(name, vehicle, speed, config.hardware)
             plant = plants[key]
             loop = _loop_matrix(controller, plant)
-            abscissa = loop.spectral_abscissa
+            if config.covariance:  # one Schur form gives both the poles' real parts and the covariance
+                outputs, where = _h2_rows(loop, plant, controller is not None)
+                abscissa, covariance = stability_and_covariance(loop.A, loop.B["disturbance"], outputs)
+            else:
+                abscissa, covariance = loop.spectral_abscissa, None
             row: dict[str, Any] = {"controller": name, "speed_km_h": m_s_to_kmh(speed),
                                    "stable": bool(abscissa < 0.0), "max_real_eigenvalue_per_s": float(abscissa)}
             if config.sampled and controller is not None:
@@ -185,9 +183,14 @@ def evaluate_vehicle(vehicle: VehicleParameters, controllers: dict[str, Controll
                 row["eps_0_s"] = eps_0
                 row["eps_margin"] = None if eps_0 is None else eps_0 / controller.eps
             if config.covariance:
-                figures = _h2_figures(loop, plant, controller is not None) if row["stable"] else {}
+                variances = np.diag(covariance) if covariance is not None else None
                 for key in ("h2_wheelset_rms_m", "h2_floor_acc_rms_m_s2", "h2_force_rms_n"):
-                    row[key] = figures.get(key)
+                    if key == "h2_force_rms_n" and controller is None:
+                        row[key] = 0.0 if variances is not None else None
+                    elif variances is not None:
+                        row[key] = float(np.sqrt(np.max(variances[where[key]])))
+                    else:
+                        row[key] = None
             if spectrum is not None:
                 from ..evaluation.ride import ride_response
 
