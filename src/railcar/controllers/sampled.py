@@ -28,7 +28,6 @@ from typing import Any
 
 import numpy as np
 import scipy.linalg
-import scipy.signal
 
 from ..errors import DigitalImplementationError
 from ..lti import Plant, SimulationResult, StateSpaceRealization, balance_state_space, discretize
@@ -159,6 +158,7 @@ def _matched_siso(A: np.ndarray, b: np.ndarray, c: np.ndarray, d: float, h: floa
     """Matched poles and zeros of one channel: z = exp(s h) for every pole and finite zero, zeros
     at infinity to z = -1 except one, and the gain matched at DC (or, when the response vanishes or is
     infinite there, at a thousandth of the Nyquist frequency)."""
+    import scipy.signal
     import slycot
 
     if A.shape[0]:  # the channel's own minimal realisation: no cancelled pole-zero pairs to map apart
@@ -193,6 +193,8 @@ def discretise_controller(realization: StateSpaceRealization, implementation: Di
     ``matched`` maps each channel's poles and zeros by ``z = exp(s h)``; it needs a decentralised
     controller (one channel per sensor-actuator pair) and raises otherwise.
     """
+    import scipy.signal  # here, not at import: a sweep's workers start without it
+
     h = implementation.sample_time
     system = (realization.A, realization.B, realization.C, realization.D)
     if realization.order == 0:

@@ -26,7 +26,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.stats
 
 from ..errors import SimulationError
 from ..units import as_positive
@@ -164,6 +163,8 @@ def mean_comfort_from_psd(frequencies_rad_s: np.ndarray, weighted_psd: np.ndarra
     if not mean_square > 0:
         return 0.0
     dof = 2 * mean_square**2 / variance
+    import scipy.stats
+
     return float(6.0 * np.sqrt(mean_square * scipy.stats.chi2.ppf(P95, dof) / dof))
 
 

@@ -21,7 +21,6 @@ from dataclasses import dataclass, field
 from typing import Protocol
 
 import numpy as np
-import scipy.signal
 
 from ..errors import DisturbanceError
 from ..lti import balance_state_space, discretize
@@ -98,6 +97,8 @@ class BandLimitedNoise:
         amplitude = as_finite("amplitude", self.amplitude, "", DisturbanceError)
         _set_checked(self, duration=duration, noise_interval=noise_interval, band_hz=(low, high), order=order,
                      seed=seed, amplitude=amplitude)
+        import scipy.signal
+
         z, p, k = scipy.signal.butter(order, [2 * np.pi * low, 2 * np.pi * high], btype="bandpass",
                                       analog=True, output="zpk")
         A, B, C, D = scipy.signal.zpk2ss(z, p, k)

@@ -30,7 +30,6 @@ from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 import numpy as np
-import scipy.signal
 from scipy.integrate import trapezoid
 
 from ...dynamics import wheelset_delays
@@ -58,6 +57,8 @@ COST_FREQUENCIES = 2 * np.pi * np.logspace(np.log10(0.05), 2, 400)
 
 def _disturbance_spectrum(frequencies: np.ndarray) -> np.ndarray:
     """``|F(j w)|^2`` of the paper's band-pass (the white noise's constant drops out of the ratio)."""
+    import scipy.signal
+
     b, a = scipy.signal.butter(DISTURBANCE_FILTER_ORDER, [2 * np.pi * f for f in DISTURBANCE_BAND_HZ],
                                btype="bandpass", analog=True)
     _, response = scipy.signal.freqs(b, a, frequencies)
