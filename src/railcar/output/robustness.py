@@ -148,23 +148,38 @@ def map_figure(result: RobustnessResult) -> Figure:
 
 
 def speeds_figure(result: RobustnessResult) -> Figure:
+    """Each controller's closed-loop critical speed, fixed and scheduled with speed: hatched where
+    the loop is stable up to the search's ceiling, cross-hatched up to where a scheduled design fails."""
     figure = Figure(figsize=(8.0, 4.5), layout="constrained")
     axes = figure.subplots()
     names = list(result.config.controllers)
     ceiling = 540.0
+    labelled: set[str] = set()
+
+    def bar(position: float, entry: dict, color: str, label: str) -> None:
+        speed = entry.get("critical_speed_km_h")
+        fails = entry.get("design_fails_at_km_h")
+        if speed is not None:
+            height, hatch, kind = speed, None, label
+        elif fails is not None:
+            height, hatch, kind = fails, "xx", f"{label}: design fails"
+        else:
+            height, hatch, kind = entry.get("stable_up_to_km_h") or ceiling, "//", f"{label}: none up to the ceiling"
+        axes.bar(position, height, 0.4, color=color, hatch=hatch, edgecolor="k" if hatch else color,
+                 label=None if kind in labelled else kind)
+        labelled.add(kind)
+
     for k, name in enumerate(names):
         entry = result.critical_speeds.get(name) or {}
-        fixed = entry.get("critical_speed_km_h")
-        scheduled = (entry.get("scheduled") or {}).get("critical_speed_km_h")
-        axes.bar(k - 0.2, fixed if fixed is not None else ceiling, 0.4, color="C0",
-                 hatch=None if fixed is not None else "//", label="fixed design" if k == 0 else None)
+        fixed = entry.get("fixed", entry)
+        bar(k - 0.2, fixed, "C0", "fixed design")
         if entry.get("scheduled") is not None:
-            axes.bar(k + 0.2, scheduled if scheduled is not None else ceiling, 0.4, color="C1",
-                     hatch=None if scheduled is not None else "//", label="scheduled with speed" if k == 0 else None)
+            bar(k + 0.2, entry["scheduled"], "C1", "scheduled with speed")
     axes.axhline(m_s_to_kmh(result.config.design_speed_m_s), color="k", linestyle=":", label="design speed")
     axes.set_xticks(range(len(names)), names, rotation=20, ha="right", fontsize=8)
-    axes.set_ylabel("closed-loop critical speed [km/h] (hatched: none up to 540)")
-    axes.legend(fontsize=8)
+    axes.set_ylabel("closed-loop critical speed [km/h]")
+    axes.set_ylim(0, ceiling * 1.25)
+    axes.legend(fontsize=7, ncols=2, loc="upper left")
     axes.grid(True, axis="y", alpha=0.3)
     return figure
 
