@@ -20,7 +20,7 @@ from railcar.errors import ExperimentError, ParallelError
 from railcar.evaluation import DEFAULT_HARDWARE
 from railcar.output.robustness import robustness_csv
 from railcar.studies import design_controller
-from railcar.studies.robustness import RobustnessConfig, closed_loop_critical_speed, run_robustness
+from railcar.studies.robustness import RobustnessConfig, closed_loop_critical_speed, evaluate_vehicle, run_robustness
 from railcar.units import kmh_to_m_s
 from railcar.vehicle import load_uncertainty
 
@@ -79,6 +79,14 @@ def test_summary_is_what_the_table_says(small):
         rows = [r for r in small.rows if r["controller"] == summary["controller"]]
         assert summary["fraction_stable"] == pytest.approx(np.mean([r["stable"] for r in rows]))
         assert summary["worst_max_real_eigenvalue"] == max(r["max_real_eigenvalue_per_s"] for r in rows)
+        h2 = sorted(r["h2_wheelset_rms_m"] for r in rows if r["stable"])
+        assert summary["h2_wheelset_rms_m_percentiles"]["p50"] == pytest.approx(float(np.median(h2)), rel=1e-12)
+    colocated = next(s for s in data["controllers"] if s["controller"] == "colocated")
+    scans = [r for r in small.rows if r["controller"] == "colocated"]
+    assert sum(colocated["eps_scan_status_counts"].values()) == len(scans)
+    assert colocated["eps_scan_status_counts"].get("boundary", 0) == sum(r["eps_0_s"] is not None for r in scans)
+    margins = [r["eps_margin"] for r in scans if r["eps_0_s"] is not None]
+    assert colocated["eps_margin_percentiles"]["p5"] == pytest.approx(float(np.percentile(margins, 5)), rel=1e-12)
     assert data["samples"] == 12 and data["seed"] == 0
 
 
@@ -187,3 +195,16 @@ def test_cli_json_has_what_the_issue_asks(capsys):
             assert key in entry, key
     colocated = entries["colocated"]["h2_wheelset_rms_m_percentiles"]  # H2 figures of the stable loops
     assert colocated["p5"] <= colocated["p50"] <= colocated["p95"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["non-colocated", "sliding-manifold-constrained"])
+def test_eps_scan_of_the_nominal_vehicle_is_the_designs_own(name, default_vehicle):
+    """On the nominal vehicle the row's eps scan runs on the plant the design was made for (the
+    constrained design's includes the actuators), so it finds the design's own eps_0 and status."""
+    controller = design_controller(name, default_vehicle, SPEED, DEFAULT_HARDWARE)
+    config = RobustnessConfig(samples=1, controllers=(name,), worst_case=False, critical_speeds=False,
+                              stability_map=False)
+    row = evaluate_vehicle(default_vehicle, {name: controller}, config)[0]
+    assert row["eps_scan_status"] == controller.eps_scan.status
+    assert row["eps_0_s"] == controller.eps_scan.eps_0

@@ -58,6 +58,10 @@ def _cell(value: object, scale: float = 1.0, digits: int = 3) -> str:
     return f"{float(value) * scale:.{digits}g}"
 
 
+EPS_STATUS_TEXT = {"boundary": "eps_0 found", "stable_throughout": "no eps_0 up to the scan's end (10 s)",
+                   "unstable_at_lowest": "unstable already at the scan's start"}
+
+
 def robustness_markdown(result: RobustnessResult) -> str:
     data = result.to_dict()
     c = result.config
@@ -94,6 +98,24 @@ def robustness_markdown(result: RobustnessResult) -> str:
                      f"| {scheduled_text} |")
     lines += ["", "H2 figures: stationary rms under independent unit white forces (1 N^2 s) on the four wheelsets. "
               "The worst case searched starts from the corners of the box and the worst samples (Powell's method)."]
+    for s in data["controllers"]:
+        counts = s.get("eps_scan_status_counts")
+        if counts:
+            lines += ["", f"eps scan of {s['controller']}: " + ", ".join(
+                f"{EPS_STATUS_TEXT.get(status, status)} on {n}" for status, n in counts.items())
+                + " samples (eps_0 / eps percentiles over the first)."]
+    if len(data["speeds_km_h"]) > 1:
+        speeds = data["speeds_km_h"]
+        lines += ["", "Fraction stable by speed (continuous loop; sampled loop in brackets):", "",
+                  "| controller | " + " | ".join(f"{v:g} km/h" for v in speeds) + " |",
+                  "|---|" + "---|" * len(speeds)]
+        for s in data["controllers"]:
+            cells = []
+            for v in speeds:
+                entry = s["by_speed_km_h"][f"{v:g}"]
+                sampled = entry.get("fraction_sampled_stable")
+                cells.append(_cell(entry["fraction_stable"]) + (f" ({_cell(sampled)})" if sampled is not None else ""))
+            lines.append(f"| {s['controller']} | " + " | ".join(cells) + " |")
     for s in data["controllers"]:
         worst_case = s.get("worst_case")
         if worst_case:

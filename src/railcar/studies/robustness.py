@@ -8,7 +8,10 @@ service, on which each controller is judged at each speed of the sweep:
   actuators (the eps-robust loop for a sliding-manifold design);
 * ``sampled_spectral_radius``: the loop through the digital implementation (active controllers);
 * ``eps_0_s`` and ``eps_margin`` (sliding-manifold designs): Theorem 1's eps_0 on the sample's
-  ideal plant, and its ratio to the design's eps (below one: the design's eps is already too large);
+  design plant (ideal for the paper's designs, with the actuators for the constrained one), and its
+  ratio to the design's eps (below one: the design's eps is already too large), with
+  ``eps_scan_status`` (``boundary``; ``stable_throughout``: no eps_0 up to the scan's upper end;
+  ``unstable_at_lowest``);
 * H2 figures without simulation: the stationary rms of the wheelset displacements, the floor
   lateral acceleration and the force when every wheelset takes an independent unit white force
   (two-sided intensity 1 N^2 s), from the Lyapunov equation of the closed loop;
@@ -79,7 +82,7 @@ DEFAULT_CORNERS = 256
 #: Percentiles reported for every metric.
 PERCENTILES = (5, 50, 95)
 STORE_NAME = "samples.jsonl"
-STORE_FORMAT = 1
+STORE_FORMAT = 2
 
 Progress = Callable[[int], object]
 
@@ -178,10 +181,12 @@ def evaluate_vehicle(vehicle: VehicleParameters, controllers: dict[str, Controll
                 row["sampled_spectral_radius"] = float(sampled_loop(controller, config.hardware.implementation,
                                                                     plant).spectral_radius)
             if config.eps_margin and isinstance(controller, SlidingManifoldController):
-                ideal = build_plant(vehicle, speed, STUDY_CONTROLLERS[name][1])
-                eps_0 = scan_eps(controller, plant=ideal).eps_0
-                row["eps_0_s"] = eps_0
-                row["eps_margin"] = None if eps_0 is None else eps_0 / controller.eps
+                _, layout, with_actuators = STUDY_CONTROLLERS[name]
+                ideal = build_plant(vehicle, speed, layout)  # the scan runs on the plant the design was made for
+                scan = scan_eps(controller, plant=config.hardware.plant(ideal) if with_actuators else ideal)
+                row["eps_scan_status"] = scan.status
+                row["eps_0_s"] = scan.eps_0
+                row["eps_margin"] = None if scan.eps_0 is None else scan.eps_0 / controller.eps
             if config.covariance:
                 variances = np.diag(covariance) if covariance is not None else None
                 for key in ("h2_wheelset_rms_m", "h2_floor_acc_rms_m_s2", "h2_force_rms_n"):
@@ -394,6 +399,9 @@ class RobustnessResult:
                 values = np.array([r[key] for r in judged if r.get(key) is not None], dtype=float)
                 if values.size:
                     entry[f"{key}_percentiles"] = {f"p{p}": float(np.percentile(values, p)) for p in PERCENTILES}
+            statuses = [r["eps_scan_status"] for r in judged if r.get("eps_scan_status") is not None]
+            if statuses:  # eps_0's percentiles are over the samples where the scan found it
+                entry["eps_scan_status_counts"] = {status: statuses.count(status) for status in sorted(set(statuses))}
             if "sampled_spectral_radius_percentiles" in entry:
                 entry["fraction_sampled_stable"] = float(np.mean([r["sampled_spectral_radius"] < 1 for r in judged]))
             out[f"{m_s_to_kmh(speed):g}"] = entry
