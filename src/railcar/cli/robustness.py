@@ -110,9 +110,14 @@ def robustness(samples: int | None, uncertainty: str | None, method: str | None,
 
     for s in data["controllers"]:
         worst_case = s.get("worst_case") or {}
-        critical = (s.get("critical_speed") or {}).get("critical_speed_km_h")
+        speeds = s.get("critical_speed") or {}
+        critical = cell(speeds.get("critical_speed_km_h"), 4)
+        if speeds and speeds.get("critical_speed_km_h") is None:
+            fixed = speeds.get("fixed") or {}
+            critical = (f"none to {fixed['stable_up_to_km_h']:.0f}" if "stable_up_to_km_h" in fixed
+                        else f"unstable at {fixed['unstable_at_km_h']:.0f}" if "unstable_at_km_h" in fixed else "-")
         click.echo(f"  {s['controller']:30} {cell(s['fraction_stable']):>7} {cell(s['worst_max_real_eigenvalue']):>9} "
                    f"{cell(worst_case.get('max_real_eigenvalue_per_s')):>9} "
-                   f"{cell(s.get('fraction_sampled_stable')):>8} {cell(critical, 4):>16}")
+                   f"{cell(s.get('fraction_sampled_stable')):>8} {critical:>16}")
     if written:
         click.echo(f"wrote {len(written)} files to {out_dir}: {', '.join(path.name for path in written)}")
