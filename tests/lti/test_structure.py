@@ -58,6 +58,25 @@ def test_invariant_zeros_of_a_known_system():
     assert np.allclose(invariant_zeros_of(A, B, C), [1.0])
 
 
+@pytest.mark.parametrize("sensors", ["wheelset", "bogie"])
+def test_invariant_zeros_agree_with_python_control(sensors):
+    """slycot called directly gives python-control's zeros of the same (balanced) plant."""
+    import control
+
+    from railcar.dynamics import build_plant
+    from railcar.lti import balance_state_space
+    from railcar.vehicle import VehicleParameters
+
+    plant = build_plant(VehicleParameters.default(), 300 / 3.6, sensors)
+    zeros = invariant_zeros_of(plant.A, plant.B, plant.C)
+    A_b, B_b, C_b, _ = balance_state_space(plant.A, plant.B, plant.C)
+    reference = control.ss(A_b, B_b, C_b, np.zeros((4, 4))).zeros()
+    assert len(zeros) == len(reference) > 0
+    for ours, theirs in zip(sorted(zeros, key=lambda z: (round(z.real, 6), round(z.imag, 6))),
+                            sorted(reference, key=lambda z: (round(z.real, 6), round(z.imag, 6))), strict=True):
+        assert abs(ours - theirs) <= 1e-9 * max(1.0, abs(theirs))
+
+
 def test_pbh_finds_an_uncontrollable_mode():
     # Two identical modes driven by one input: the difference is uncontrollable.
     A = np.diag([-1.0, -1.0, -5.0])

@@ -17,29 +17,37 @@ import numpy as np
 from scipy.linalg import LinAlgWarning
 
 from ..errors import Interrupted, RailcarError
-from .compare import compare
-from .design import design
-from .export import export
-from .model import model
-from .reproduce import reproduce
-from .ride import ride
-from .robustness import robustness
 from .session import SETTINGS, check_interrupt, interrupt_handlers, warnings_as_lines
-from .stability import stability
 
 __all__ = ["EXIT_USAGE", "cli", "main"]
 
 EXIT_USAGE = 2
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+#: Each command's module (``railcar.cli.<name>``, the command object of the same name), in the
+#: order the help lists them; a command's module is imported only when it runs or the help is shown.
+COMMANDS = ("model", "stability", "export", "design", "reproduce", "compare", "ride", "robustness")
+
+
+class _LazyGroup(click.Group):
+    """A group that imports a command's module when the command is needed: ``railcar model``
+    does not pay for the imports of ``railcar reproduce`` (matplotlib, the studies)."""
+
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        return list(COMMANDS)
+
+    def get_command(self, ctx: click.Context, cmd_name: str) -> click.Command | None:
+        if cmd_name not in COMMANDS:
+            return None
+        import importlib
+
+        return getattr(importlib.import_module(f".{cmd_name}", __package__), cmd_name)
+
+
+@click.group(cls=_LazyGroup, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(package_name="railcar")
 def cli() -> None:
     """Lateral dynamics and robust active control of a two-bogie railway car."""
-
-
-for _command in (model, stability, export, design, reproduce, compare, ride, robustness):
-    cli.add_command(_command)
 
 
 def main(argv: list[str] | None = None) -> int:

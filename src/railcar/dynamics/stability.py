@@ -15,7 +15,6 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from scipy.optimize import brentq
 
 from ..errors import PlausibilityWarning, SpeedError
 from ..lti import marginal_tolerance, spectral_abscissa, stability_class
@@ -149,6 +148,8 @@ def _crossing(vehicle: VehicleParameters, before: StabilityPoint, after: Stabili
         def function(v: float) -> float:
             point = stability_point(vehicle, v)
             return point.spectral_abscissa - point.tolerance
+    from scipy.optimize import brentq  # here: a command that never brackets a crossing does not import it
+
     return float(brentq(function, before.speed_m_s, after.speed_m_s, xtol=CRITICAL_SPEED_XTOL,
                         rtol=CRITICAL_SPEED_RTOL))
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.linalg
 
 from ..errors import RelativeDegreeError
 from .balance import balance_state_space
@@ -100,14 +101,22 @@ def stability_class(abscissa: float, tolerance: float) -> str:
 def invariant_zeros_of(A: np.ndarray, B: np.ndarray, C: np.ndarray,
                        D: np.ndarray | None = None) -> np.ndarray:
     """Invariant zeros of (A, B, C, D): the finite values of s where the system matrix
-    ``[sI - A, -B; C, D]`` loses rank, by slycot ``ab08nd`` (through python-control) on the
-    balanced system."""
-    import control
+    ``[sI - A, -B; C, D]`` loses rank, on the balanced system: slycot ``ab08nd`` reduces the
+    pencil to a regular one ``(A_f, B_f)`` of order nu whose generalised eigenvalues are the
+    zeros (the route python-control's ``zeros()`` takes, without importing python-control)."""
+    import slycot
 
     A_b, B_b, C_b, _ = balance_state_space(A, B, C)
     if D is None:
         D = np.zeros((C.shape[0], B.shape[1]))
-    return np.asarray(control.ss(A_b, B_b, C_b, D).zeros(), dtype=complex)
+    n, m, p = A_b.shape[0], B_b.shape[1], C_b.shape[0]
+    if n == 0:
+        return np.zeros(0, dtype=complex)
+    reduced = slycot.ab08nd(n, m, p, A_b.copy(), B_b.copy(), C_b.copy(), np.array(D, dtype=float))
+    order, A_f, B_f = reduced[0], reduced[8], reduced[9]
+    if order == 0:
+        return np.zeros(0, dtype=complex)
+    return np.asarray(scipy.linalg.eigvals(A_f[:order, :order], B_f[:order, :order]), dtype=complex)
 
 
 def in_open_left_half_plane(values: np.ndarray) -> bool:

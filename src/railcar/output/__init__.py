@@ -1,13 +1,35 @@
 """What railcar writes: figures, JSON and CSV tables, the markdown report, the reproduction's
-files (all or none) and .mat/JSON exports of plants and controllers."""
+files (all or none) and .mat/JSON exports of plants and controllers.
 
-from .comparison import COMPARISON_FILES, comparison_markdown, write_comparison
-from .export import EXPORT_FORMATS, controller_to_dict, export_controller, export_plant, plant_to_dict
-from .figures import EXPERIMENT_FIGURES, experiment_figure, save_figure, stability_figure
-from .report import report_markdown
-from .reproduction import REPRODUCTION_FILES, write_reproduction
-from .ride import RIDE_FILES, ride_markdown, write_ride
-from .tables import json_text, jsonable, timeseries_csv
+The names below load on first use (PEP 562): a command that writes JSON does not import
+matplotlib.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from .comparison import COMPARISON_FILES, comparison_markdown, write_comparison
+    from .export import EXPORT_FORMATS, controller_to_dict, export_controller, export_plant, plant_to_dict
+    from .figures import EXPERIMENT_FIGURES, experiment_figure, save_figure, stability_figure
+    from .report import report_markdown
+    from .reproduction import REPRODUCTION_FILES, write_reproduction
+    from .ride import RIDE_FILES, ride_markdown, write_ride
+    from .tables import json_text, jsonable, timeseries_csv
+
+_LOCATIONS = {
+    "COMPARISON_FILES": "comparison", "comparison_markdown": "comparison", "write_comparison": "comparison",
+    "EXPORT_FORMATS": "export", "controller_to_dict": "export", "export_controller": "export",
+    "export_plant": "export", "plant_to_dict": "export",
+    "EXPERIMENT_FIGURES": "figures", "experiment_figure": "figures", "save_figure": "figures",
+    "stability_figure": "figures",
+    "report_markdown": "report",
+    "REPRODUCTION_FILES": "reproduction", "write_reproduction": "reproduction",
+    "RIDE_FILES": "ride", "ride_markdown": "ride", "write_ride": "ride",
+    "json_text": "tables", "jsonable": "tables", "timeseries_csv": "tables",
+}
 
 __all__ = [
     "COMPARISON_FILES",
@@ -32,3 +54,15 @@ __all__ = [
     "write_reproduction",
     "write_ride",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LOCATIONS:
+        value = getattr(importlib.import_module(f".{_LOCATIONS[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'railcar.output' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

@@ -4,12 +4,14 @@ command) and the CSV of the experiment's time series."""
 from __future__ import annotations
 
 import json
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..dynamics import SIGNAL_UNITS
-from ..studies import ExperimentResult
+
+if TYPE_CHECKING:
+    from ..studies import ExperimentResult
 
 __all__ = ["TIMESERIES_SIGNALS", "json_text", "jsonable", "timeseries_csv", "unit_suffix"]
 
