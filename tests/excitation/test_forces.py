@@ -58,3 +58,18 @@ def test_deterministic_signals():
     assert np.isclose(gust.max(), 2000.0, rtol=1e-5) and gust[t < 1.0].max() == 0.0
     sweep = SineSweep(10.0, 1.0, 5.0, duration=2.0)(t)
     assert np.abs(sweep).max() <= 10.0 and np.all(sweep[t > 2.0] == 0)
+
+
+@pytest.mark.parametrize("order", [1, 2, 4])
+def test_butterworth_band_pass_is_scipys(order):
+    """The band-pass built without scipy.signal has scipy's analog Butterworth response."""
+    from railcar.excitation.forces import butterworth_bandpass
+
+    low, high = 2 * np.pi * 0.5, 2 * np.pi * 10.0
+    A, B, C, D = butterworth_bandpass(order, low, high)
+    b, a = scipy.signal.butter(order, [low, high], btype="bandpass", analog=True)
+    w = np.logspace(-1, 3, 200)
+    _, expected = scipy.signal.freqs(b, a, w)
+    ours = np.array([(C @ np.linalg.solve(1j * x * np.eye(len(A)) - A, B) + D)[0, 0] for x in w])
+    assert np.allclose(ours, expected, rtol=1e-9, atol=1e-12)
+    assert abs(ours[np.argmin(abs(w - np.sqrt(low * high)))]) == pytest.approx(1.0, rel=1e-3)

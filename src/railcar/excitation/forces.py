@@ -35,6 +35,7 @@ __all__ = [
     "GustPulse",
     "SineSweep",
     "StepDisturbance",
+    "butterworth_bandpass",
     "wheelset_signals",
 ]
 
@@ -67,6 +68,34 @@ def _band(band_hz: object) -> tuple[float, float]:
     return low, high
 
 
+def butterworth_bandpass(order: int, low_rad_s: float, high_rad_s: float
+                         ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``(A, B, C, D)`` of the analog Butterworth band-pass of ``order`` between the band edges
+    (rad/s, -3 dB there), of order ``2 order``: the low-pass prototype's poles
+    ``-exp(j pi m / (2 order))``, ``m = 1 - order, 3 - order, ..., order - 1``, mapped by
+    ``s -> (s^2 + w0^2) / (s B)`` (``w0^2`` the edges' product, ``B`` their difference), with
+    ``order`` zeros at the origin and the gain ``B^order``; the controllable canonical form of its
+    polynomials (what scipy's ``butter`` and ``zpk2ss`` give, without importing scipy.signal)."""
+    m = np.arange(1 - order, order, 2)
+    prototype = -np.exp(1j * np.pi * m / (2 * order))
+    centre_squared, width = low_rad_s * high_rad_s, high_rad_s - low_rad_s
+    half = prototype * width / 2
+    root = np.sqrt(half**2 - centre_squared)
+    poles = np.concatenate([half + root, half - root])
+    denominator = np.real(np.poly(poles))  # monic, degree 2 order
+    numerator = np.zeros(2 * order + 1)
+    numerator[order] = width**order  # B^order s^order
+    n = 2 * order
+    A = np.zeros((n, n))
+    A[0, :] = -denominator[1:]
+    A[1:, :-1] = np.eye(n - 1)
+    B = np.zeros((n, 1))
+    B[0, 0] = 1.0
+    C = (numerator[1:] - numerator[0] * denominator[1:])[np.newaxis, :]
+    D = np.array([[numerator[0]]])
+    return A, B, C, D
+
+
 @dataclass(frozen=True)
 class BandLimitedNoise:
     """Seeded white noise through an analog Butterworth band-pass, exact at any time in [0, duration].
@@ -97,11 +126,7 @@ class BandLimitedNoise:
         amplitude = as_finite("amplitude", self.amplitude, "", DisturbanceError)
         _set_checked(self, duration=duration, noise_interval=noise_interval, band_hz=(low, high), order=order,
                      seed=seed, amplitude=amplitude)
-        import scipy.signal
-
-        z, p, k = scipy.signal.butter(order, [2 * np.pi * low, 2 * np.pi * high], btype="bandpass",
-                                      analog=True, output="zpk")
-        A, B, C, D = scipy.signal.zpk2ss(z, p, k)
+        A, B, C, D = butterworth_bandpass(order, 2 * np.pi * low, 2 * np.pi * high)
         A, B, C, _ = balance_state_space(A, B, C)
         count = int(np.ceil(self.duration / self.noise_interval)) + 1
         samples = np.random.default_rng(self.seed).standard_normal(count)
