@@ -118,3 +118,19 @@ def test_time_series_equal_a_fresh_simulation_by_scipy(reproduction, default_veh
             column = series[f"{run}.{signal}_{unit}"]
             scale = max(np.abs(expected).max(), 1e-30)
             assert np.max(np.abs(column - expected)) < 1e-6 * scale, (run, signal)
+
+
+def test_timeseries_csv_is_every_value_to_nine_digits(default_vehicle):
+    """The one-pass writer's text equals formatting each value on its own, row by row."""
+    from railcar.output.tables import timeseries_csv
+
+    result = run_paper_experiment(default_vehicle, ExperimentConfig(duration=0.2))
+    text = timeseries_csv(result)
+    lines = text.splitlines()
+    columns = [result.time] + [result.disturbance[:, k] for k in range(4)]
+    assert lines[0].split(",")[:5] == ["time_s", "d_1_n", "d_2_n", "d_3_n", "d_4_n"]
+    assert len(lines) == len(result.time) + 1 and text.endswith("\n")
+    for i in (0, 1, len(result.time) // 2, len(result.time) - 1):
+        cells = lines[i + 1].split(",")
+        assert cells[:5] == [f"{column[i]:.9g}" for column in columns]
+        assert cells[-1] == f"{result.runs[result.run_names[-1]].signal('u_4')[i]:.9g}"
