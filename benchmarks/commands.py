@@ -26,9 +26,10 @@ def railcar_command() -> list[str]:
     return [found] if found else [sys.executable, "-m", "railcar"]
 
 
-def median_time(command: list[str], cwd: str) -> float:
+def median_time(commands: list[list[str]], cwd: str) -> float:
+    """The median wall-clock time of running each command once (one per repeat)."""
     times = []
-    for _ in range(REPEATS):
+    for command in commands:
         start = time.perf_counter()
         subprocess.run(command, cwd=cwd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         times.append(time.perf_counter() - start)
@@ -42,26 +43,17 @@ def main() -> None:
     print(f"cores: {os.cpu_count()}, load average {load:.2f}, OPENBLAS_NUM_THREADS {threads}; "
           f"median of {REPEATS} runs each")
     with tempfile.TemporaryDirectory() as folder:
-        reference = median_time([sys.executable, "-c", "import numpy, scipy.linalg"], folder)
-        cases = {
-            "model": railcar + ["model", "--json"],
-            "design": railcar + ["design", "--json"],
-            "reproduce": railcar + ["reproduce", "--out", os.path.join(folder, "run"), "--quiet"],
+        reference = median_time([[sys.executable, "-c", "import numpy, scipy.linalg"]] * REPEATS, folder)
+        cases = {  # each reproduction writes a new folder
+            "model": [[*railcar, "model", "--json"]] * REPEATS,
+            "design": [[*railcar, "design", "--json"]] * REPEATS,
+            "reproduce": [[*railcar, "reproduce", "--out", os.path.join(folder, f"run{k}"), "--quiet"]
+                          for k in range(REPEATS)],
         }
-        ratios = {}
         print(f"{'import numpy, scipy.linalg':28} {reference:7.3f} s")
-        for name, command in cases.items():
-            if name == "reproduce":  # each run must write a new folder
-                times = []
-                for k in range(REPEATS):
-                    command = railcar + ["reproduce", "--out", os.path.join(folder, f"run{k}"), "--quiet"]
-                    start = time.perf_counter()
-                    subprocess.run(command, cwd=folder, check=True, stdout=subprocess.DEVNULL,
-                                   stderr=subprocess.DEVNULL)
-                    times.append(time.perf_counter() - start)
-                elapsed = statistics.median(times)
-            else:
-                elapsed = median_time(command, folder)
+        ratios = {}
+        for name, commands in cases.items():
+            elapsed = median_time(commands, folder)
             ratios[name] = elapsed / reference
             print(f"railcar {name:20} {elapsed:7.3f} s  {ratios[name]:5.1f} x the import")
     print(" ".join(f"{name}_ratio={ratio:.2f}" for name, ratio in ratios.items()))

@@ -15,7 +15,8 @@ pytestmark = pytest.mark.slow
 
 
 def start_reproduction(out):
-    return subprocess.Popen([sys.executable, "-m", "railcar.cli", "reproduce", "--duration", "60", "--out", str(out)],
+    """A reproduction long enough (about 7 s on the 2-core machine) for every delay below to fall inside it."""
+    return subprocess.Popen([sys.executable, "-m", "railcar.cli", "reproduce", "--duration", "200", "--out", str(out)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 

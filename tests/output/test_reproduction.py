@@ -44,7 +44,7 @@ def test_a_failed_reproduction_leaves_the_destination_untouched(tmp_path, defaul
     (out / "summary.json").write_text("old")
     calls = []
 
-    def failing_save(figure, path):
+    def failing_save(figure, path, tight=True):
         calls.append(path)
         if len(calls) == 3:
             raise OSError("disk full")

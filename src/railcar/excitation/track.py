@@ -33,7 +33,6 @@ from pathlib import Path
 from typing import Any, ClassVar, Protocol
 
 import numpy as np
-import scipy.optimize
 
 from ..errors import DisturbanceError
 from ..units import as_integer, as_positive
@@ -404,6 +403,8 @@ def shaping_filter(spectrum: TrackSpectrum, band_wavelengths_m: tuple[float, flo
             H = np.exp(log_gain) * np.prod(s[:, None] + np.exp(log_zeros), axis=1) / np.prod(
                 s[:, None] + np.exp(log_poles), axis=1)
             return np.log(np.abs(H) ** 2 / np.pi)
+
+        import scipy.optimize
 
         fit = None
         for below in (1.0, 10.0, 100.0):  # the first pole at, or a decade or two below, the band

@@ -37,6 +37,9 @@ __all__ = [
 #: File formats :func:`save_figure` writes (by suffix).
 FIGURE_FORMATS = ("png", "pdf", "svg")
 FIGURE_DPI = 150
+#: zlib level of PNG files: 1 encodes a figure in a fifth less time than the default 6, for files
+#: a fifth larger (the pixels are the same).
+PNG_COMPRESS_LEVEL = 1
 
 #: file name, signal, scale to the display unit, axis label with unit, title
 EXPERIMENT_FIGURES = (
@@ -52,6 +55,10 @@ EXPERIMENT_FIGURES = (
      "Car body roll acceleration"),
 )
 
+#: Fixed margins of the experiment's figures (fractions of the figure): they fit its labels, and
+#: cost nothing, where a tight layout costs a third of the figure's drawing time.
+EXPERIMENT_MARGINS = {"left": 0.095, "right": 0.985, "top": 0.905, "bottom": 0.08, "hspace": 0.1}
+
 _COLOURS = ("C0", "C3", "C2", "C1", "C4", "C5", "C6", "C8", "C9")
 
 
@@ -64,11 +71,13 @@ def figure_format(path: str | os.PathLike[str]) -> str:
     return suffix
 
 
-def save_figure(figure: Figure, path: str | os.PathLike[str]) -> None:
-    """Save a figure to ``path`` completely or not at all; the format follows the suffix."""
+def save_figure(figure: Figure, path: str | os.PathLike[str], tight: bool = True) -> None:
+    """Save a figure to ``path`` completely or not at all; the format follows the suffix.
+    ``tight``: crop to what is drawn (one more layout pass); off for figures with fixed margins."""
     file_format = figure_format(path)
     buffer = io.BytesIO()
-    figure.savefig(buffer, format=file_format, dpi=FIGURE_DPI, bbox_inches="tight")
+    options = {"pil_kwargs": {"compress_level": PNG_COMPRESS_LEVEL}} if file_format == "png" else {}
+    figure.savefig(buffer, format=file_format, dpi=FIGURE_DPI, bbox_inches="tight" if tight else None, **options)
     write_bytes(path, buffer.getvalue())
 
 
@@ -153,7 +162,7 @@ def experiment_figure(result: ExperimentResult, signal: str, scale: float, label
     for axis in (top, bottom):
         axis.grid(True, alpha=0.3)
         axis.legend(loc="upper right", fontsize=8)
-    figure.tight_layout()
+    figure.subplots_adjust(**EXPERIMENT_MARGINS)
     return figure
 
 

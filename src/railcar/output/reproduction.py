@@ -36,7 +36,7 @@ def write_reproduction(result: ExperimentResult, out_dir: str | os.PathLike[str]
     with staged_folder(out_dir, "railcar-reproduce") as staging:
         captions: dict[str, str] = {}
         for name, signal, scale, label, title in EXPERIMENT_FIGURES:
-            save_figure(experiment_figure(result, signal, scale, label, title), staging / name)
+            save_figure(experiment_figure(result, signal, scale, label, title), staging / name, tight=False)
             captions[name] = title
             advance()
         write_text(staging / "summary.json", json_text(result.to_dict()))

@@ -6,21 +6,39 @@
 * :mod:`.robustness` fixed controllers over uncertain vehicles and speeds, here or on a cluster.
 """
 
-from .compare import COMPARED, ComparisonConfig, ComparisonResult, compare_controllers, comparison_steps
-from .designs import STUDY_CONTROLLERS, design_controller, evaluation_plant, resolve_controllers
-from .paper import (
-    PAPER_RUNS,
-    Claim,
-    ControllerRun,
-    ExperimentConfig,
-    ExperimentResult,
-    experiment_steps,
-    paper_claims,
-    run_paper_experiment,
-    simulate_controllers,
-)
-from .ride import RideConfig, RideResult, ride_steps, run_ride
-from .robustness import RobustnessConfig, RobustnessResult, robustness_steps, run_robustness
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from .compare import COMPARED, ComparisonConfig, ComparisonResult, compare_controllers, comparison_steps
+    from .designs import STUDY_CONTROLLERS, design_controller, evaluation_plant, resolve_controllers
+    from .paper import (
+        PAPER_RUNS,
+        Claim,
+        ControllerRun,
+        ExperimentConfig,
+        ExperimentResult,
+        experiment_steps,
+        paper_claims,
+        run_paper_experiment,
+        simulate_controllers,
+    )
+    from .ride import RideConfig, RideResult, ride_steps, run_ride
+    from .robustness import RobustnessConfig, RobustnessResult, robustness_steps, run_robustness
+
+# Each name's module; the names load on first use (PEP 562), so a command that runs the paper's
+# experiment does not import the robustness sweep or the ride.
+_LOCATIONS = {
+    **dict.fromkeys(("COMPARED", "ComparisonConfig", "ComparisonResult", "compare_controllers", "comparison_steps"),
+                    "compare"),
+    **dict.fromkeys(("STUDY_CONTROLLERS", "design_controller", "evaluation_plant", "resolve_controllers"), "designs"),
+    **dict.fromkeys(("PAPER_RUNS", "Claim", "ControllerRun", "ExperimentConfig", "ExperimentResult", "experiment_steps",
+                     "paper_claims", "run_paper_experiment", "simulate_controllers"), "paper"),
+    **dict.fromkeys(("RideConfig", "RideResult", "ride_steps", "run_ride"), "ride"),
+    **dict.fromkeys(("RobustnessConfig", "RobustnessResult", "robustness_steps", "run_robustness"), "robustness"),
+}
 
 __all__ = [
     "COMPARED",
@@ -50,3 +68,15 @@ __all__ = [
     "run_robustness",
     "simulate_controllers",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LOCATIONS:
+        value = getattr(importlib.import_module(f".{_LOCATIONS[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'railcar.studies' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

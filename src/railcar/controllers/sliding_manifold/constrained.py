@@ -30,7 +30,6 @@ from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 import numpy as np
-from scipy.integrate import trapezoid
 
 from ...dynamics import wheelset_delays
 from ...dynamics.actuator import Actuator
@@ -71,6 +70,8 @@ def disturbance_rms_ratios(controller: Any, plant: Plant, delay_s: float,
     """rms of each of ``outputs`` under the paper's delayed band-limited disturbance, closed loop (the
     controller behind a pure delay ``delay_s``) over the passive car, from one sweep of the frequency
     responses (the wheelset delays exact as phase factors)."""
+    from scipy.integrate import trapezoid
+
     names = list(plant.performance_names)
     rows = [names.index(output) for output in outputs]
     A, B, Bd, C = plant.A, plant.B, plant.B_disturbance, plant.C
