@@ -13,12 +13,25 @@ Batch cases: 1000 disturbance realisations (seeds) for that loop, and 1000 vehic
 perturbed parameters (+-10 %, uniform) under the nominal controller, over 2000 steps of 1 ms;
 ``control.forced_response`` runs on a subset in a loop and its time is extrapolated.
 
-Run: ``python benchmarks/simulation.py`` (about a minute on 2 cores). The last line reads
+Everything runs with the environment as it is (no thread variables set): the BLAS's own thread
+count for python-control and scipy, and for railcar's engine whatever it chooses itself (one
+thread for its small products, :mod:`railcar.lti.threads`). The header says which BLAS, with how
+many threads, and the machine's load. ``--busy`` keeps one core busy with another process for the
+whole run (a machine doing something else, as machines are).
+
+The flop floor of the single case: the least flops per step of an exact recurrence (the lifted
+form at its best chunk length; about 3,700 for this loop), at the rate of a large one-thread
+matrix product on this core.
+
+Run: ``python benchmarks/simulation.py [--busy]`` (about a minute on 2 cores). The last line reads
 ``ratio_vs_forced_response=<number> max_rel_diff=<number>`` for the single case.
 """
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
 import time
 
 import control
@@ -60,7 +73,44 @@ def loop_matrices(controller, plant=None, all_outputs=False):
     return A, B, C, D
 
 
+def flop_floor(n: int, m: int, q: int, steps: int) -> tuple[float, float, float]:
+    """Flops per step of an exact recurrence at the engine's accuracy, the least over chunk lengths L
+    of the lifted form's ``2 L m q`` (block-Toeplitz) + ``2 n q`` (free response) + ``2 m n`` (chunk
+    ends) + ``4 n^2 / L`` (start states); that many flops for ``steps`` at the rate of a large
+    one-thread matrix product (the most this core does); and that rate."""
+    from railcar.lti.threads import one_blas_thread
+
+    per_step = min(2 * L * m * q + 2 * n * q + 2 * m * n + 4 * n * n / L for L in range(1, 257))
+    a = np.random.default_rng(0).standard_normal((1000, 1000))
+    with one_blas_thread():
+        seconds, _ = best_time(lambda: a @ a, 5)
+    rate = 2 * 1000**3 / seconds
+    return per_step, per_step * steps / rate, rate
+
+
+def machine_line() -> str:
+    from threadpoolctl import threadpool_info
+
+    blas = sorted({(pool["internal_api"], pool["num_threads"]) for pool in threadpool_info()
+                   if pool["user_api"] == "blas"})
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    return f"cores: {os.cpu_count()}, load average {load:.2f}, BLAS as installed: {blas}"
+
+
 def main() -> None:
+    busy = None
+    if "--busy" in sys.argv[1:]:
+        busy = subprocess.Popen([sys.executable, "-c", "while True: pass"])
+    try:
+        print(machine_line() + ("; another process keeps one core busy" if busy else ""))
+        run()
+    finally:
+        if busy is not None:
+            busy.kill()
+            busy.wait()
+
+
+def run() -> None:
     vehicle = VehicleParameters.default()
     controller = SlidingManifoldDesigner().design(build_plant(vehicle, SPEED, "bogie"))
     A, B, C, D = loop_matrices(controller)
@@ -83,7 +133,11 @@ def main() -> None:
     all_time, ours_all = best_time(lambda: simulate_linear_system(A38, B38, C38, D38, t, U, return_states=False), 7)
     forced_all_time, theirs_all = best_time(lambda: control.forced_response(control.ss(A38, B38, C38, D38), t, U.T), 2)
     difference_all = relative_difference(ours_all.outputs, theirs_all.outputs.T)
-    print(f"  railcar engine (outputs)           {railcar_time * 1e3:8.1f} ms")
+    floor_flops, floor_time, rate = flop_floor(A.shape[0], B.shape[1], C.shape[0], len(t) - 1)
+    print(f"  flop floor: {floor_flops:.0f} flops per step (an exact lifted recurrence at its best chunk), "
+          f"{floor_time * 1e3:.1f} ms at this core's {rate / 1e9:.1f} GFlop/s (one-thread dgemm, 1000 x 1000)")
+    print(f"  railcar engine (outputs)           {railcar_time * 1e3:8.1f} ms   "
+          f"{railcar_time / floor_time:4.2f} x the floor")
     print(f"  railcar engine (outputs and states) {states_time * 1e3:7.1f} ms")
     print(f"  control.forced_response            {forced_time * 1e3:8.1f} ms   ratio {forced_time / railcar_time:6.1f}"
           f"   max rel diff {difference_forced:.2e}")

@@ -61,7 +61,10 @@ def test_passive_loop_is_the_plant(plants):
     from railcar.lti import simulate_linear_system
 
     alone = simulate_linear_system(A, B, C, D, t, forces, output_names=names)
-    assert np.allclose(run.signal("y_1"), alone.signal("y_1"), rtol=0, atol=1e-15 * np.abs(alone.signal("y_1")).max())
+    # The engine picks its chunk length by the number of outputs, so the two runs sum the same
+    # recurrence in different orders: equal to rounding (3e-15 of the peak seen; 1e-12 allowed).
+    peak = np.abs(alone.signal("y_1")).max()
+    assert np.allclose(run.signal("y_1"), alone.signal("y_1"), rtol=0, atol=1e-12 * peak)
 
 
 def test_the_realisation_takes_y_and_the_sliding_law_acts_on_minus_y(plants):

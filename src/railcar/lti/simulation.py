@@ -14,19 +14,23 @@ integrated with a step chosen by hope: stiff closed loops (poles at 1e5 rad/s an
 exact at any step; only the hold assumption on the inputs is an approximation.
 
 The recurrence is the hot loop, and :func:`propagate` removes it from Python altogether by
-*lifting* ("block processing"): the grid is cut into K chunks of L samples, and each chunk's
-outputs follow from its start state and its own inputs by the block-Toeplitz relation
+*lifting* ("block processing"). A first-order hold is first written in the shifted state
+``xi_k = x_k - Gamma_1 w_k``: ``xi_(k+1) = Phi xi_k + Gamma w_k`` with ``Gamma = Phi Gamma_1 +
+Gamma_0``, and ``y_k = C xi_k + D' w_k`` with ``D' = D + C Gamma_1``, the form of a zero-order
+hold. The grid is cut into K chunks of L samples, and each chunk's outputs follow from its start
+state and its own inputs by the block-Toeplitz relation
 
-    y_(c,j) = C Phi^j s_c + sum_(i<j) C Phi^(j-1-i) (Gamma_0 w_(c,i) + Gamma_1 w_(c,i+1)) + D w_(c,j),
+    y_(c,j) = C Phi^j s_c + sum_(i<j) C Phi^(j-1-i) Gamma w_(c,i) + D' w_(c,j),
 
-so the outputs of all chunks are three matrix products, ``Y = W T_0 + W' T_1 + S O``, with the
-Markov blocks ``C Phi^k Gamma`` in ``T_0, T_1`` and ``C Phi^j`` in ``O``; ``Y`` comes out in time
-order. The chunk start states obey their own recurrence ``s_(c+1) = Phi^L s_c + Z_c`` (``Z`` one
-more product), solved on two levels: about sqrt(K) groups whose ends from rest are one product,
-a short loop over the group starts, then all groups advanced together, one product per step.
-States, when asked for, are outputs with ``C = I``. Nothing is approximated: the arithmetic is
-that of the plain recurrence, summed in another order. ``benchmarks/simulation.py`` compares it
-with ``control.forced_response`` and ``scipy.signal.lsim`` on the same work. Batches of input
+so the outputs of all chunks are two matrix products, ``Y = W T + S O``, with the Markov blocks
+``C Phi^k Gamma`` in ``T`` and ``C Phi^j`` in ``O``; ``Y`` comes out in time order. The chunk
+start states obey their own recurrence ``s_(c+1) = Phi^L s_c + Z_c`` (``Z`` one more product),
+solved on two levels: about sqrt(K) groups whose ends from rest are one product, a short loop over
+the group starts, then all groups advanced together, one product per step. States, when asked
+for, are outputs with ``C = I``. Nothing is approximated: the arithmetic is that of the plain
+recurrence, summed in another order. The BLAS runs on one thread for these products
+(:mod:`.threads`). ``benchmarks/simulation.py`` compares the engine with
+``control.forced_response`` and ``scipy.signal.lsim`` on the same work. Batches of input
 signals are more rows of the same products.
 """
 
@@ -47,6 +51,7 @@ from ..files import write_text
 from ..units import as_positive
 from .balance import balance_state_space
 from .named import NamedSystem
+from .threads import one_blas_thread
 
 __all__ = [
     "HOLDS",
@@ -105,23 +110,34 @@ def discretize(A: np.ndarray, B: np.ndarray, dt: float, hold: str = "foh") -> Di
     if hold == "zoh":
         augmented = np.zeros((n + m, n + m))
         augmented[:n, :n], augmented[:n, n:] = A * dt, B * dt
-        exponential = scipy.linalg.expm(augmented)
+        with one_blas_thread():
+            exponential = scipy.linalg.expm(augmented)
         phi, gamma = unbalance(exponential[:n, :n], exponential[:n, n:])
         return DiscreteSystem(phi, gamma, np.zeros((n, m)), dt, hold)
     augmented = np.zeros((n + 2 * m, n + 2 * m))
     augmented[:n, :n], augmented[:n, n:n + m] = A * dt, B * dt
     augmented[n:n + m, n + m:] = np.eye(m)
-    exponential = scipy.linalg.expm(augmented)
+    with one_blas_thread():
+        exponential = scipy.linalg.expm(augmented)
     gamma_1 = exponential[:n, n + m:]
     phi, gamma_0, gamma_1 = unbalance(exponential[:n, :n], exponential[:n, n:n + m] - gamma_1, gamma_1)
     return DiscreteSystem(phi, gamma_0, gamma_1, dt, hold)
 
 
-#: Samples per chunk of the lifted recurrence: the block-Toeplitz products grow with L, the
-#: start-state recursion shrinks with it; 16 measured best for 50 states and 4 to 40 outputs.
-DEFAULT_CHUNK_LENGTH = 16
+#: Samples per chunk of the lifted recurrence, ``L = sqrt(CHUNK_FACTOR n^2 / (m q))`` within
+#: :data:`CHUNK_LENGTH_RANGE`: the block-Toeplitz product costs ``2 L m q`` flops per step, the
+#: start-state recursion about ``n^2 / L`` in small, slow products. Measured on the 50-state loop
+#: with 4 inputs: best L 32 for 13 outputs, 16 for 41 and for 63 (outputs and states).
+CHUNK_FACTOR = 21.0
+CHUNK_LENGTH_RANGE = (4, 64)
 #: Below this many chunks their start states come from a plain loop, above it from two levels.
 START_LOOP_BELOW = 128
+
+
+def default_chunk_length(states: int, inputs: int, outputs: int) -> int:
+    """The chunk length :func:`propagate` uses (see :data:`CHUNK_FACTOR`)."""
+    low, high = CHUNK_LENGTH_RANGE
+    return int(np.clip(round(np.sqrt(CHUNK_FACTOR * states**2 / max(inputs * outputs, 1))), low, high))
 
 
 def propagate(system: DiscreteSystem, inputs: np.ndarray, x0: np.ndarray | None = None,
@@ -153,8 +169,9 @@ def propagate(system: DiscreteSystem, inputs: np.ndarray, x0: np.ndarray | None 
         feed.append(np.zeros((C.shape[0], m)) if feedthrough is None else np.asarray(feedthrough, dtype=float))
     if not rows:
         return None, None
-    stacked = _lifted_outputs(system.Phi, system.Gamma_0, system.Gamma_1, np.vstack(rows), np.vstack(feed),
-                              signals, starts, chunk_length or DEFAULT_CHUNK_LENGTH)
+    with one_blas_thread():
+        stacked = _lifted_outputs(system.Phi, system.Gamma_0, system.Gamma_1, np.vstack(rows), np.vstack(feed),
+                                  signals, starts, chunk_length or default_chunk_length(n, m, sum(map(len, rows))))
     states = stacked[:, :, :n] if return_states else None
     outputs = stacked[:, :, n if return_states else 0:] if output_matrix is not None else None
     if not batched:
@@ -166,47 +183,43 @@ def propagate(system: DiscreteSystem, inputs: np.ndarray, x0: np.ndarray | None 
 def _lifted_outputs(Phi: np.ndarray, G0: np.ndarray, G1: np.ndarray, C: np.ndarray, D: np.ndarray,
                     signals: np.ndarray, starts: np.ndarray, L: int) -> np.ndarray:
     """Outputs ``(S, N, q)`` of ``x_(k+1) = Phi x_k + G0 w_k + G1 w_(k+1)``, ``y_k = C x_k + D w_k``
-    by lifting into chunks of ``L`` samples (module docstring)."""
+    by lifting into chunks of ``L`` samples (module docstring).
+
+    A first-order hold is run in the shifted state ``xi_k = x_k - G1 w_k``, for which
+    ``xi_(k+1) = Phi xi_k + (Phi G1 + G0) w_k`` and ``y_k = C xi_k + (D + C G1) w_k``: the form of a
+    zero-order hold, one block-Toeplitz product fewer, the same outputs."""
+    if np.any(G1):
+        starts = starts - signals[:, 0] @ G1.T
+        G0, D = Phi @ G1 + G0, D + C @ G1
     S, N, m = signals.shape
     n, q = Phi.shape[0], C.shape[0]
     L = max(1, min(L, N))
     K = -(-N // L)
     total = K * L
-    padded = np.zeros((S, total + 1, m))
+    padded = np.zeros((S, total, m))
     padded[:, :N] = signals
-    now = padded[:, :total].reshape(S * K, L * m)          # w_(c,i), row c, block i
-    following = padded[:, 1:total + 1].reshape(S * K, L * m)  # w_(c,i+1)
-    hold_1 = bool(np.any(G1))  # zero for a zero-order hold and in the start-state recursion
+    now = padded.reshape(S * K, L * m)  # w_(c,i), row c, block i
     powers = [np.eye(n)]
     for _ in range(L):
         powers.append(Phi @ powers[-1])
     output_powers = [C @ power for power in powers[:L]]
-    markov_0 = [cp @ G0 for cp in output_powers]
-    markov_1 = [cp @ G1 for cp in output_powers] if hold_1 else []
-    toeplitz_0 = np.zeros((L * m, L * q))
-    toeplitz_1 = np.zeros((L * m, L * q)) if hold_1 else None
+    markov = [cp @ G0 for cp in output_powers]
+    toeplitz = np.zeros((L * m, L * q))
     free = np.empty((n, L * q))
     feed = D.T if np.any(D) else None
     for j in range(L):
         columns = slice(j * q, (j + 1) * q)
         free[:, columns] = output_powers[j].T
         if feed is not None:
-            toeplitz_0[j * m:(j + 1) * m, columns] = feed
+            toeplitz[j * m:(j + 1) * m, columns] = feed
         for i in range(j):
-            toeplitz_0[i * m:(i + 1) * m, columns] = markov_0[j - 1 - i].T
-            if toeplitz_1 is not None:
-                toeplitz_1[i * m:(i + 1) * m, columns] = markov_1[j - 1 - i].T
+            toeplitz[i * m:(i + 1) * m, columns] = markov[j - 1 - i].T
     # Chunk-end responses from rest, then the chunk start states.
-    to_end_0 = np.vstack([(powers[L - 1 - i] @ G0).T for i in range(L)])
-    from_rest = now @ to_end_0
-    if hold_1:
-        from_rest += following @ np.vstack([(powers[L - 1 - i] @ G1).T for i in range(L)])
+    from_rest = now @ np.vstack([(powers[L - 1 - i] @ G0).T for i in range(L)])
     chunk_starts = _start_states(powers[L], from_rest.reshape(S, K, n), starts)
-    # outputs = now T_0 + following T_1 + starts O, accumulated in place: BLAS sees the
-    # transposes (Fortran order) of these row-major arrays, so no temporary is made.
-    outputs_t = dgemm(1.0, toeplitz_0.T, now.T)
-    if hold_1:
-        dgemm(1.0, toeplitz_1.T, following.T, 1.0, outputs_t, overwrite_c=1)
+    # outputs = now T + starts O, accumulated in place: BLAS sees the transposes (Fortran order)
+    # of these row-major arrays, so no temporary is made.
+    outputs_t = dgemm(1.0, toeplitz.T, now.T)
     dgemm(1.0, free.T, chunk_starts.reshape(S * K, n).T, 1.0, outputs_t, overwrite_c=1)
     return outputs_t.T.reshape(S, total, q)[:, :N]
 

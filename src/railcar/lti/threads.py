@@ -1,0 +1,35 @@
+"""How many BLAS threads the engine's own products run on.
+
+The simulation engine makes a dozen BLAS calls of a few tens to a few hundred rows (a 58 x 58
+exponential, block-Toeplitz products of 64 x 200). On such sizes a second thread saves little when
+the other core is idle and costs a factor of 5 to 20 when it is busy (each call waits for the busy
+core): measured on the 2-core machine, a 58 x 58 ``expm`` takes 0.17 ms on one thread and 4 to 8 ms
+on two while another process runs. :func:`one_blas_thread` runs a block on one BLAS thread and
+gives the caller's setting back when it ends, whatever the caller had chosen.
+"""
+
+from __future__ import annotations
+
+import contextlib
+from collections.abc import Iterator
+from functools import lru_cache
+from typing import Any
+
+__all__ = ["one_blas_thread"]
+
+
+@lru_cache(maxsize=1)
+def _controller() -> Any:
+    """threadpoolctl's view of the loaded BLAS, found once (finding it takes a millisecond;
+    limiting it afterwards takes ten microseconds)."""
+    import numpy  # noqa: F401 (the BLAS must be loaded for threadpoolctl to see it)
+    from threadpoolctl import ThreadpoolController
+
+    return ThreadpoolController()
+
+
+@contextlib.contextmanager
+def one_blas_thread() -> Iterator[None]:
+    """Run the block with the BLAS on one thread; the caller's thread count is restored after."""
+    with _controller().limit(limits=1, user_api="blas"):
+        yield
