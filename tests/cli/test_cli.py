@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -133,3 +135,15 @@ def test_export_values(capsys, tmp_path, default_vehicle, file_format):
 def test_no_arguments_prints_help_and_succeeds(capsys):
     status, out, err = run(capsys)
     assert status == 0 and "Commands:" in out and "reproduce" in out and err == ""
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("command", [["model", "--json"], ["design", "--json"], ["stability", "--json"]])
+def test_json_commands_do_not_import_what_they_do_not_use(command):
+    """matplotlib, python-control and scipy.signal cost most of a command's start; these commands
+    use none of them (their modules are imported where used)."""
+    code = ("import sys; from railcar.cli.launch import main; import io, contextlib\n"
+            f"with contextlib.redirect_stdout(io.StringIO()): status = main({command!r})\n"
+            "print(status, sorted(m for m in ('matplotlib', 'control', 'scipy.signal') if m in sys.modules))")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert result.stdout.strip() == "0 []", result.stdout + result.stderr

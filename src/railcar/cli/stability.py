@@ -7,7 +7,6 @@ import click
 from ..dynamics import analyse_stability, speed_grid
 from ..dynamics.stability import DEFAULT_FROM_M_S, DEFAULT_STEP_M_S, DEFAULT_TO_M_S
 from ..errors import SpeedError
-from ..output.figures import figure_format
 from ..vehicle import load_vehicle
 from .common import json_option, km_h_to_m_s, kmh, params_option, print_json
 from .session import Progress
@@ -34,6 +33,8 @@ def stability(from_kmh: float | None, to_kmh: float | None, step_kmh: float | No
     if high < low:
         raise SpeedError(f"speed range is empty: --from {kmh(low)} km/h is above --to {kmh(high)} km/h")
     if plot_path is not None:
+        from ..output.figures import figure_format
+
         figure_format(plot_path)  # refuse a bad file name before the work
     count = len(speed_grid(low, high, step))
     with Progress(count, "speeds", f"{count} speeds from {kmh(low)} to {kmh(high)} km/h") as progress:
