@@ -22,8 +22,9 @@ state and its own inputs by the block-Toeplitz relation
 
     y_(c,j) = C Phi^j s_c + sum_(i<j) C Phi^(j-1-i) Gamma w_(c,i) + D' w_(c,j),
 
-so the outputs of all chunks are two matrix products, ``Y = W T + S O``, with the Markov blocks
-``C Phi^k Gamma`` in ``T`` and ``C Phi^j`` in ``O``; ``Y`` comes out in time order. The chunk
+so the outputs of all chunks are one matrix product, ``Y = [S W] [O; T]``, with ``C Phi^j`` in
+``O`` and the Markov blocks ``C Phi^k Gamma`` in ``T``; ``Y`` comes out in time order. ``T`` is
+block upper triangular, so the product is made in two halves that skip its zero block. The chunk
 start states obey their own recurrence ``s_(c+1) = Phi^L s_c + Z_c`` (``Z`` one more product),
 solved on two levels: about sqrt(K) groups whose ends from rest are one product, a short loop over
 the group starts, then all groups advanced together, one product per step. States, when asked
@@ -44,7 +45,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
-from scipy.linalg.blas import dgemm
 
 from ..errors import SimulationError
 from ..files import write_text
@@ -196,40 +196,49 @@ def _lifted_outputs(Phi: np.ndarray, G0: np.ndarray, G1: np.ndarray, C: np.ndarr
     L = max(1, min(L, N))
     K = -(-N // L)
     total = K * L
-    padded = np.zeros((S, total, m))
-    padded[:, :N] = signals
-    now = padded.reshape(S * K, L * m)  # w_(c,i), row c, block i
-    powers = [np.eye(n)]
-    for _ in range(L):
-        powers.append(Phi @ powers[-1])
-    output_powers = [C @ power for power in powers[:L]]
-    markov = [cp @ G0 for cp in output_powers]
-    toeplitz = np.zeros((L * m, L * q))
-    free = np.empty((n, L * q))
-    feed = D.T if np.any(D) else None
-    for j in range(L):
-        columns = slice(j * q, (j + 1) * q)
-        free[:, columns] = output_powers[j].T
-        if feed is not None:
-            toeplitz[j * m:(j + 1) * m, columns] = feed
-        for i in range(j):
-            toeplitz[i * m:(i + 1) * m, columns] = markov[j - 1 - i].T
-    # Chunk-end responses from rest, then the chunk start states.
-    from_rest = now @ np.vstack([(powers[L - 1 - i] @ G0).T for i in range(L)])
-    chunk_starts = _start_states(powers[L], from_rest.reshape(S, K, n), starts)
-    # outputs = now T + starts O, accumulated in place: BLAS sees the transposes (Fortran order)
-    # of these row-major arrays, so no temporary is made.
-    outputs_t = dgemm(1.0, toeplitz.T, now.T)
-    dgemm(1.0, free.T, chunk_starts.reshape(S * K, n).T, 1.0, outputs_t, overwrite_c=1)
-    return outputs_t.T.reshape(S, total, q)[:, :N]
+    # One row per chunk: its start state (filled in below), then its inputs w_(c,0) .. w_(c,L-1).
+    work = np.zeros((S * K, n + L * m))
+    blocks = work.reshape(S, K, n + L * m)[:, :, n:].reshape(S, K, L, m)  # a view
+    full = N // L
+    blocks[:, :full] = signals[:, :full * L].reshape(S, full, L, m)
+    if full < K:
+        blocks[:, full, :N - full * L] = signals[:, full * L:]
+    now = work[:, n:]
+    # C Phi^j and Phi^k G0 by short recurrences (a q x n and an n x m product each), Phi^L by squaring.
+    output_powers = [C]
+    for _ in range(L - 1):
+        output_powers.append(output_powers[-1] @ Phi)
+    input_powers = [G0]
+    for _ in range(L - 1):
+        input_powers.append(Phi @ input_powers[-1])
+    # Block (i, j) of the Toeplitz is the Markov block C Phi^(j-1-i) G0 for i < j, the
+    # feedthrough for i = j, zero below: all gathered from one stack by an index array.
+    stack = np.zeros((L + 1, m, q))
+    if np.any(D):
+        stack[1] = D.T
+    for k in range(L - 1):
+        stack[k + 2] = (output_powers[k] @ G0).T
+    lag = np.arange(L)[np.newaxis, :] - np.arange(L)[:, np.newaxis]  # j - i
+    toeplitz = stack[np.where(lag >= 0, lag + 1, 0)].transpose(0, 2, 1, 3).reshape(L * m, L * q)
+    # The rows of the start state's free response C Phi^j, then the block Toeplitz of the inputs.
+    lifted = np.vstack([np.concatenate([power.T for power in output_powers], axis=1), toeplitz])
+    from_rest = now @ np.vstack([input_powers[L - 1 - i].T for i in range(L)])
+    work[:, :n] = _start_states(np.linalg.matrix_power(Phi, L), from_rest.reshape(S, K, n), starts).reshape(S * K, n)
+    # Outputs = [starts, inputs] [free; Toeplitz]. The Toeplitz is block upper triangular: a chunk's
+    # first half of outputs needs only its first half of inputs, so two products skip the zero block.
+    outputs = np.empty((S * K, L * q))
+    half = L // 2
+    np.matmul(work[:, :n + half * m], lifted[:n + half * m, :half * q], out=outputs[:, :half * q])
+    np.matmul(work, lifted[:, half * q:], out=outputs[:, half * q:])
+    return outputs.reshape(S, total, q)[:, :N]
 
 
 def _start_states(Psi: np.ndarray, inputs: np.ndarray, first: np.ndarray) -> np.ndarray:
     """``s_0 = first``, ``s_(c+1) = Psi s_c + inputs_c``: the states ``s_0 .. s_(K-1)``, ``(S, K, n)``.
 
-    Two levels: the K steps are grouped into about sqrt(K) groups; the group ends from rest are one
-    product, the group starts a short loop, and then all groups advance together, one product of
-    ``Psi`` with all group columns per step, for about sqrt(K) steps.
+    Two levels: the K steps are grouped into about sqrt(K) groups; all groups advance from rest
+    together (one product of ``Psi`` with all of them per step, for about sqrt(K) steps) to give
+    their ends, a short loop gives the group starts, and all groups advance again from those.
     """
     S, K, n = inputs.shape
     if K <= START_LOOP_BELOW:
@@ -244,20 +253,19 @@ def _start_states(Psi: np.ndarray, inputs: np.ndarray, first: np.ndarray) -> np.
     padded = np.zeros((S, G * H, n))
     padded[:, :K] = inputs
     grouped = padded.reshape(S * H, G, n)
-    powers = [np.eye(n)]
-    for _ in range(G):
-        powers.append(Psi @ powers[-1])
-    to_end = np.vstack([powers[G - 1 - i].T for i in range(G)])
-    ends = (grouped.reshape(S * H, G * n) @ to_end).reshape(S, H, n)
+    psi_t = np.ascontiguousarray(Psi.T)
+    ends = np.zeros((S * H, n))  # every group from rest, all advanced together
+    for i in range(G):
+        ends = ends @ psi_t + grouped[:, i]
+    ends = ends.reshape(S, H, n)
     group_starts = np.empty((S, H, n))
     state = first.copy()
-    psi_G_t = powers[G].T
+    psi_G_t = np.linalg.matrix_power(Psi, G).T
     for h in range(H):
         group_starts[:, h] = state
         state = state @ psi_G_t + ends[:, h]
     out = np.empty((S * H, G, n))
     current = group_starts.reshape(S * H, n)
-    psi_t = np.ascontiguousarray(Psi.T)
     for i in range(G):
         out[:, i] = current
         current = current @ psi_t + grouped[:, i]
