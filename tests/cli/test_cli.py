@@ -147,3 +147,23 @@ def test_json_commands_do_not_import_what_they_do_not_use(command):
             "print(status, sorted(m for m in ('matplotlib', 'control', 'scipy.signal') if m in sys.modules))")
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert result.stdout.strip() == "0 []", result.stdout + result.stderr
+
+
+def test_option_lists_and_speed_ranges_are_read_alike_by_every_command():
+    from railcar.cli.common import comma_list, given, speed_list, text_cell
+    from railcar.errors import ExperimentError
+
+    assert comma_list(" passive, lqg ,,skyhook") == ("passive", "lqg", "skyhook")
+    assert comma_list(None) is None
+    # The main speed first, then FROM:TO:STEP with both ends and nothing beyond, the main one not twice.
+    speeds = speed_list(300 / 3.6, "200:300:40")
+    assert [round(v * 3.6, 9) for v in speeds] == [300.0, 200.0, 240.0, 280.0]
+    assert [round(v * 3.6, 9) for v in speed_list(300 / 3.6, "150:400:50")] == [300, 150, 200, 250, 350, 400]
+    assert speed_list(80.0, None) == (80.0,)
+    with pytest.raises(ExperimentError, match="--speeds must be FROM:TO:STEP"):
+        speed_list(80.0, "100:200")
+    with pytest.raises(ExperimentError, match="is empty"):
+        speed_list(80.0, "300:200:10")
+    assert given({"a": None, "b": 0, "c": False}) == {"b": 0, "c": False}
+    assert text_cell(None) == "-" and text_cell(0.0012345, 1e3, "mm") == "1.23mm"
+    assert text_cell(315.19, digits=4) == "315.2"

@@ -2,16 +2,18 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import click
 
-from ..errors import SpeedError
+from ..errors import ExperimentError, SpeedError
 from ..output import json_text
 from ..units import as_positive, kmh_to_m_s, m_s_to_kmh
 from .session import quiet_option, strict_option
 
-__all__ = ["json_option", "km_h_to_m_s", "kmh", "params_option", "print_json"]
+__all__ = ["comma_list", "given", "json_option", "km_h_to_m_s", "kmh", "params_option", "print_json",
+           "print_result", "speed_list", "text_cell"]
 
 _params_option = click.option(
     "--params", "vehicle_source", metavar="FILE", default=None,
@@ -40,6 +42,46 @@ def kmh(speed_m_s: float) -> str:
 def print_json(data: dict[str, Any]) -> None:
     """Print exactly one JSON object on stdout."""
     click.echo(json_text(data), nl=False)
+
+
+def print_result(data: dict[str, Any], written: list[Any]) -> None:
+    """A study's ``to_dict()`` as one JSON object on stdout, with the files it wrote."""
+    print_json(data | {"files": [str(path) for path in written]})
+
+
+def given(settings: dict[str, Any]) -> dict[str, Any]:
+    """The settings the command line gave (the others are ``None``: the library's defaults hold)."""
+    return {key: value for key, value in settings.items() if value is not None}
+
+
+def comma_list(text: str | None) -> tuple[str, ...] | None:
+    """``a, b,c`` as ``("a", "b", "c")``: each item stripped, empty ones dropped; ``None`` stays ``None``."""
+    if text is None:
+        return None
+    return tuple(item.strip() for item in text.split(",") if item.strip())
+
+
+def speed_list(main_m_s: float, text: str | None, option: str = "--speeds") -> tuple[float, ...]:
+    """``main_m_s`` first, then the speeds of ``FROM:TO:STEP`` (km/h, both ends included, none
+    beyond them) other than it, in m/s."""
+    if text is None:
+        return (main_m_s,)
+    try:
+        low, high, step = (float(part) for part in text.split(":"))
+    except ValueError:
+        raise ExperimentError(f"{option} must be FROM:TO:STEP in km/h, got {text!r}") from None
+    low, high, step = (km_h_to_m_s(value, option) for value in (low, high, step))
+    if high < low:
+        raise ExperimentError(f"{option}: the range {text!r} is empty")
+    count = math.floor((high - low) / step * (1 + 1e-12)) + 1
+    sweep = (low + k * step for k in range(count))
+    return (main_m_s, *[speed for speed in sweep if abs(speed - main_m_s) > 1e-9])
+
+
+def text_cell(value: float | None, scale: float = 1.0, unit: str = "", digits: int = 3) -> str:
+    """A number in a command's text table: scaled, to ``digits`` significant digits, with a unit;
+    ``-`` when there is none."""
+    return "-" if value is None else f"{value * scale:.{digits}g}{unit}"
 
 
 def hardware_options(command):

@@ -8,13 +8,16 @@ from ..studies import COMPARED, ComparisonConfig, compare_controllers, compariso
 from ..vehicle import load_vehicle
 from .common import (
     HARDWARE_OPTIONS,
+    comma_list,
+    given,
     hardware_from_options,
     hardware_options,
     json_option,
     km_h_to_m_s,
     kmh,
     params_option,
-    print_json,
+    print_result,
+    text_cell,
 )
 from .session import Progress
 
@@ -41,11 +44,10 @@ def compare(controllers: str | None, sensors: str | None, speed: float | None, d
             ) -> None:
     """Every controller (the paper's, a constrained sliding-manifold design, LQG, H-infinity, skyhook,
     the passive car) on the same real hardware: sampled, delayed, actuator, noise, force limit."""
-    given = {"controllers": None if controllers is None else tuple(c.strip() for c in controllers.split(",") if c),
-             "layouts": None if sensors is None else tuple(s.strip() for s in sensors.split(",") if s),
+    settings = {"controllers": comma_list(controllers), "layouts": comma_list(sensors),
              "speed_m_s": None if speed is None else km_h_to_m_s(speed), "duration_s": duration, "seed": seed,
              "hardware": hardware_from_options({key: hardware[key] for key in HARDWARE_OPTIONS})}
-    config = ComparisonConfig(**{key: value for key, value in given.items() if value is not None})
+    config = ComparisonConfig(**given(settings))
     vehicle = load_vehicle(vehicle_source)
     steps = comparison_steps(config) + (3 if out_dir else 0)
     with Progress(steps, "compare", f"{len(config.controllers)} controllers on {len(config.layouts)} layouts, "
@@ -58,7 +60,7 @@ def compare(controllers: str | None, sensors: str | None, speed: float | None, d
             written = write_comparison(result, out_dir, progress)
     data = result.to_dict()
     if as_json:
-        print_json(data | {"files": [str(path) for path in written]})
+        print_result(data, written)
         return
     click.echo(f"{vehicle.name} at {kmh(config.speed_m_s)} km/h on real hardware "
                f"({config.hardware.implementation.sample_rate_hz:g} Hz, {config.hardware.implementation.delay_samples} "
@@ -70,14 +72,12 @@ def compare(controllers: str | None, sensors: str | None, speed: float | None, d
             click.echo(f"  {entry['layout']:8} {entry['controller']:30} not designed: {entry['error']}")
             continue
 
-        def cell(value, scale=1.0, unit=""):
-            return "-" if value is None else f"{value * scale:.3g}{unit}"
-
         click.echo(f"  {entry['layout']:8} {entry['controller']:30} {'yes' if entry['stable'] else 'NO':6} "
-                   f"{cell(entry['front_wheelset_peak_displacement_m'], 1e3, 'mm'):>9} "
-                   f"{cell(entry['car_rms_lateral_acceleration_m_s2']):>8} "
-                   f"{cell(entry['control_force_rms_n'], 1e-3, 'kN'):>8} {cell(entry['noise_force_rms_n'], 1, 'N'):>8} "
-                   f"{cell(entry['delay_margin_s'], 1e3, 'ms'):>9} {cell(entry['disk_margin']):>5} "
-                   f"{cell(entry['min_sample_rate_hz'], 1, 'Hz'):>8}")
+                   f"{text_cell(entry['front_wheelset_peak_displacement_m'], 1e3, 'mm'):>9} "
+                   f"{text_cell(entry['car_rms_lateral_acceleration_m_s2']):>8} "
+                   f"{text_cell(entry['control_force_rms_n'], 1e-3, 'kN'):>8} "
+                   f"{text_cell(entry['noise_force_rms_n'], 1, 'N'):>8} "
+                   f"{text_cell(entry['delay_margin_s'], 1e3, 'ms'):>9} {text_cell(entry['disk_margin']):>5} "
+                   f"{text_cell(entry['min_sample_rate_hz'], 1, 'Hz'):>8}")
     if written:
         click.echo(f"wrote {len(written)} files to {out_dir}: {', '.join(path.name for path in written)}")

@@ -17,6 +17,7 @@ from ..output.export import DEFAULT_CONTROLLER_FORMAT, EXPORT_FORMATS, export_co
 from ..vehicle import load_vehicle
 from .common import (
     HARDWARE_OPTIONS,
+    given,
     hardware_from_options,
     hardware_options,
     json_option,
@@ -102,16 +103,16 @@ def design(method: str, speed: float | None, sensors: str, eps: float | None, nu
     With an actuator option the design is for the plant with those actuators. With any hardware
     option (or --hardware) the design is judged on the sampled loop, and an export holds the
     discretised controller: refused when its sampled loop is unstable."""
-    given = {key: hardware[key] for key in HARDWARE_OPTIONS}
-    use_hardware = check_hardware or any(value is not None and value is not False for value in given.values())
-    actuator_given = given["actuator_bandwidth_hz"] is not None or given["actuator_order"] is not None
+    hardware_given = {key: hardware[key] for key in HARDWARE_OPTIONS}
+    use_hardware = check_hardware or any(value is not None and value is not False for value in hardware_given.values())
+    actuator_given = hardware_given["actuator_bandwidth_hz"] is not None or hardware_given["actuator_order"] is not None
     speed_m_s = PAPER_SPEED_M_S if speed is None else km_h_to_m_s(speed)
     plant = build_plant(load_vehicle(vehicle_source), speed_m_s, sensors)
-    constraints = hardware_from_options(given, actuator_by_default=False) if use_hardware else None
+    constraints = hardware_from_options(hardware_given, actuator_by_default=False) if use_hardware else None
     design_plant = constraints.plant(plant) if constraints is not None and actuator_given else plant
     settings = {"eps": eps, "nu": nu, "rho": rho, "sliding_poles": _parse_poles(sliding_poles),
                 "boundary_layer": boundary_layer, "proceed": proceed}
-    designer = _designer(method, {key: value for key, value in settings.items() if value is not None})
+    designer = _designer(method, given(settings))
     controller = designer.design(design_plant)
     data = controller.to_dict()
     if export_path is not None:  # first: an unstable sampled loop is refused before any other work

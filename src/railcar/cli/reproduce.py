@@ -7,7 +7,7 @@ import click
 from ..memory import format_bytes
 from ..studies import ExperimentConfig, experiment_steps, run_paper_experiment
 from ..vehicle import load_vehicle
-from .common import json_option, km_h_to_m_s, kmh, params_option, print_json
+from .common import given, json_option, km_h_to_m_s, kmh, params_option, print_result
 from .session import Progress
 
 DEFAULTS = ExperimentConfig()
@@ -35,10 +35,10 @@ def reproduce(out_dir: str, speed: float | None, seed: int | None, duration: flo
     """The paper's experiment (Section 4): Figures 3 to 5, summary, time series and report."""
     from ..output import REPRODUCTION_FILES, write_reproduction
 
-    given = {"speed_m_s": None if speed is None else km_h_to_m_s(speed), "seed": seed, "duration": duration,
-             "dt": dt, "band_hz": None if band is None else (band[0], band[1]),
-             "target_peak_displacement_m": None if target_mm is None else target_mm * 1e-3}
-    config = ExperimentConfig(**{key: value for key, value in given.items() if value is not None})
+    settings = {"speed_m_s": None if speed is None else km_h_to_m_s(speed), "seed": seed, "duration": duration,
+                "dt": dt, "band_hz": None if band is None else (band[0], band[1]),
+                "target_peak_displacement_m": None if target_mm is None else target_mm * 1e-3}
+    config = ExperimentConfig(**given(settings))
     vehicle = load_vehicle(vehicle_source)
     estimate = config.check_memory()
     steps = experiment_steps(config) + len(REPRODUCTION_FILES)
@@ -48,7 +48,7 @@ def reproduce(out_dir: str, speed: float | None, seed: int | None, duration: flo
         written = write_reproduction(result, out_dir, progress)
     data = result.to_dict()
     if as_json:
-        print_json(data | {"files": [str(path) for path in written]})
+        print_result(data, written)
         return
     click.echo(f"reproduced Section 4 on {result.vehicle.name} at {kmh(config.speed_m_s)} km/h, seed {config.seed}:")
     for run, entry in data["runs"].items():

@@ -9,32 +9,22 @@ from ..studies import STUDY_CONTROLLERS, RideConfig, ride_steps, run_ride
 from ..vehicle import load_vehicle
 from .common import (
     HARDWARE_OPTIONS,
+    comma_list,
+    given,
     hardware_from_options,
     hardware_options,
     json_option,
     km_h_to_m_s,
     kmh,
     params_option,
-    print_json,
+    print_result,
+    speed_list,
+    text_cell,
 )
 from .session import Progress
 
 DEFAULTS = RideConfig()
 TRACKS = "erri-low, erri-high, fra-1 .. fra-6, china, or a CSV file"
-
-
-def _speeds(text: str) -> tuple[float, ...]:
-    """``A:B:STEP`` in km/h, both ends included, as m/s."""
-    parts = text.split(":")
-    try:
-        low, high, step = (float(p) for p in parts)
-    except ValueError:
-        raise ExperimentError(f"--speeds must be FROM:TO:STEP in km/h, got {text!r}") from None
-    low, high, step = (km_h_to_m_s(value, "--speeds") for value in (low, high, step))
-    if high < low:
-        raise ExperimentError(f"--speeds: the range {text!r} is empty")
-    count = round((high - low) / step) + 1
-    return tuple(low + k * step for k in range(count) if low + k * step <= high * (1 + 1e-12))
 
 
 def _band(text: str) -> tuple[float, float]:
@@ -75,18 +65,16 @@ def ride(track: str | None, speed: float | None, speeds: str | None, controllers
     """Ride comfort (Sperling Wz, EN 12299 N_MV, ISO 2631 Wd), wheelset-to-track clearance and control
     force of each controller on an irregular track, on real hardware."""
     main = DEFAULTS.speed_m_s if speed is None else km_h_to_m_s(speed)
-    sweep = _speeds(speeds) if speeds is not None else ()
-    given = {
+    settings = {
         "track": track,
-        "speeds_m_s": (main, *[v for v in sweep if abs(v - main) > 1e-9]),
-        "controllers": None if controllers is None else tuple(c for c in controllers.split(",") if c.strip()),
+        "speeds_m_s": speed_list(main, speeds), "controllers": comma_list(controllers),
         "band_wavelengths_m": None if band is None else _band(band),
         "flange_clearance_m": None if clearance_mm is None else clearance_mm * 1e-3,
         "equal_force_n": None if equal_force_kn is None else equal_force_kn * 1e3,
         "duration_s": duration, "seed": seed, "simulate": not no_simulation,
         "hardware": hardware_from_options({key: hardware[key] for key in HARDWARE_OPTIONS}),
     }
-    config = RideConfig(**{key: value for key, value in given.items() if value is not None})
+    config = RideConfig(**given(settings))
     vehicle = load_vehicle(vehicle_source)
     steps = ride_steps(config) + (3 if out_dir else 0)
     with Progress(steps, "ride", f"{len(config.controllers)} controllers at {len(config.speeds_m_s)} speeds on "
@@ -99,24 +87,23 @@ def ride(track: str | None, speed: float | None, speeds: str | None, controllers
             written = write_ride(result, out_dir, progress)
     data = result.to_dict()
     if as_json:
-        print_json(data | {"files": [str(path) for path in written]})
+        print_result(data, written)
         return
     click.echo(f"{vehicle.name} on {data['track']} at {kmh(config.speed_m_s)} km/h (wavelengths "
                f"{config.band_wavelengths_m[0]:g} to {config.band_wavelengths_m[1]:g} m), stationary ride:")
     click.echo(f"  {'controller':30} {'stable':7} {'Wz':>5} {'N_MV':>5} {'acc rms':>8} {'Wd rms':>7} "
                f"{'y-track':>8} {'P(flange)':>9} {'F rms':>8}")
 
-    def cell(value, scale=1.0, unit=""):
-        return "-" if value is None else f"{value * scale:.3g}{unit}"
-
     def row(entry):
         if not entry.get("designed"):
             return f"  {entry['controller']:30} not designed: {entry['error']}"
         stable = ("yes" if entry["stable"] else "NO") + ("" if entry.get("sampled_stable") is not False else "*")
-        return (f"  {entry['controller']:30} {stable:7} {cell(entry['wz_lateral']):>5} {cell(entry['n_mv']):>5} "
-                f"{cell(entry['car_lateral_acc_rms_m_s2']):>8} {cell(entry['car_lateral_acc_weighted_rms_m_s2']):>7} "
-                f"{cell(entry['wheelset_track_relative_rms_m'], 1e3, 'mm'):>8} "
-                f"{cell(entry['flange_contact_probability']):>9} {cell(entry['control_force_rms_n'], 1e-3, 'kN'):>8}")
+        return (f"  {entry['controller']:30} {stable:7} {text_cell(entry['wz_lateral']):>5} "
+                f"{text_cell(entry['n_mv']):>5} {text_cell(entry['car_lateral_acc_rms_m_s2']):>8} "
+                f"{text_cell(entry['car_lateral_acc_weighted_rms_m_s2']):>7} "
+                f"{text_cell(entry['wheelset_track_relative_rms_m'], 1e3, 'mm'):>8} "
+                f"{text_cell(entry['flange_contact_probability']):>9} "
+                f"{text_cell(entry['control_force_rms_n'], 1e-3, 'kN'):>8}")
 
     for entry in data["controllers"]:
         click.echo(row(entry))

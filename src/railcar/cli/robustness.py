@@ -4,35 +4,27 @@ from __future__ import annotations
 
 import click
 
-from ..errors import ExperimentError
 from ..studies import STUDY_CONTROLLERS
 from ..studies.robustness import DEFAULT_ROBUSTNESS_CONTROLLERS, RobustnessConfig, robustness_steps, run_robustness
 from ..vehicle import load_vehicle
 from ..vehicle.uncertainty import SAMPLING_METHODS
 from .common import (
     HARDWARE_OPTIONS,
+    comma_list,
+    given,
     hardware_from_options,
     hardware_options,
     json_option,
     km_h_to_m_s,
     kmh,
     params_option,
-    print_json,
+    print_result,
+    speed_list,
+    text_cell,
 )
 from .session import Progress
 
 DEFAULTS = RobustnessConfig()
-
-
-def _speeds(text: str) -> tuple[float, ...]:
-    try:
-        low, high, step = (float(p) for p in text.split(":"))
-    except ValueError:
-        raise ExperimentError(f"--speeds must be FROM:TO:STEP in km/h, got {text!r}") from None
-    low, high, step = (km_h_to_m_s(value, "--speeds") for value in (low, high, step))
-    if high < low:
-        raise ExperimentError(f"--speeds: the range {text!r} is empty")
-    return tuple(low + k * step for k in range(round((high - low) / step) + 1))
 
 
 @click.command()
@@ -73,17 +65,15 @@ def robustness(samples: int | None, uncertainty: str | None, method: str | None,
     if resume and out_dir is None:
         raise click.UsageError("--resume needs --out (the folder of the sweep to continue)")
     main = DEFAULTS.design_speed_m_s if speed is None else km_h_to_m_s(speed)
-    sweep = _speeds(speeds) if speeds is not None else ()
-    given = {
+    settings = {
         "samples": samples, "uncertainty": uncertainty, "method": method, "seed": seed,
-        "controllers": None if controllers is None else tuple(c for c in controllers.split(",") if c.strip()),
-        "design_speed_m_s": main, "speeds_m_s": (main, *[v for v in sweep if abs(v - main) > 1e-9]),
+        "controllers": comma_list(controllers), "design_speed_m_s": main, "speeds_m_s": speed_list(main, speeds),
         "ride_track": ride_track, "worst_case": not no_worst_case, "corners": corners,
         "critical_speeds": not no_speed_search, "stability_map": not no_speed_search,
         "workers": workers, "scheduler": scheduler,
         "hardware": hardware_from_options({key: hardware[key] for key in HARDWARE_OPTIONS}),
     }
-    config = RobustnessConfig(**{key: value for key, value in given.items() if value is not None})
+    config = RobustnessConfig(**given(settings))
     vehicle = load_vehicle(vehicle_source)
     where = f"on {scheduler}" if scheduler else f"on {config.workers} process{'es' if config.workers > 1 else ''}"
     steps = robustness_steps(config) + (3 if out_dir else 0)
@@ -97,7 +87,7 @@ def robustness(samples: int | None, uncertainty: str | None, method: str | None,
             written = write_robustness(result, out_dir, progress)
     data = result.to_dict()
     if as_json:
-        print_json(data | {"files": [str(path) for path in written]})
+        print_result(data, written)
         return
     click.echo(f"{vehicle.name}: {config.samples} vehicles ({config.method}, seed {config.seed}) at "
                f"{kmh(config.speeds_m_s[0])} km/h, controllers designed on the nominal vehicle"
@@ -105,19 +95,17 @@ def robustness(samples: int | None, uncertainty: str | None, method: str | None,
     click.echo(f"  {'controller':30} {'stable':>7} {'worst Re':>9} {'searched':>9} {'sampled':>8} "
                f"{'critical [km/h]':>16}")
 
-    def cell(value, digits=3):
-        return "-" if value is None else f"{value:.{digits}g}"
-
     for s in data["controllers"]:
         worst_case = s.get("worst_case") or {}
         speeds = s.get("critical_speed") or {}
-        critical = cell(speeds.get("critical_speed_km_h"), 4)
+        critical = text_cell(speeds.get("critical_speed_km_h"), digits=4)
         if speeds and speeds.get("critical_speed_km_h") is None:
             fixed = speeds.get("fixed") or {}
             critical = (f"none to {fixed['stable_up_to_km_h']:.0f}" if "stable_up_to_km_h" in fixed
                         else f"unstable at {fixed['unstable_at_km_h']:.0f}" if "unstable_at_km_h" in fixed else "-")
-        click.echo(f"  {s['controller']:30} {cell(s['fraction_stable']):>7} {cell(s['worst_max_real_eigenvalue']):>9} "
-                   f"{cell(worst_case.get('max_real_eigenvalue_per_s')):>9} "
-                   f"{cell(s.get('fraction_sampled_stable')):>8} {critical:>16}")
+        click.echo(f"  {s['controller']:30} {text_cell(s['fraction_stable']):>7} "
+                   f"{text_cell(s['worst_max_real_eigenvalue']):>9} "
+                   f"{text_cell(worst_case.get('max_real_eigenvalue_per_s')):>9} "
+                   f"{text_cell(s.get('fraction_sampled_stable')):>8} {critical:>16}")
     if written:
         click.echo(f"wrote {len(written)} files to {out_dir}: {', '.join(path.name for path in written)}")
