@@ -25,8 +25,9 @@ user needs; every subpackage lists the rest in its own ``__all__``.
 (4, 16, False)
 """
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from .lazy import lazy_names
 
 if TYPE_CHECKING:  # what the names are, for type checkers and editors; at run time they load lazily
     from .controllers import (
@@ -143,14 +144,4 @@ __all__ = [
     "write_reproduction",
 ]
 
-
-def __getattr__(name: str) -> Any:
-    if name in _LOCATIONS:
-        value = getattr(importlib.import_module(f".{_LOCATIONS[name]}", __name__), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module 'railcar' has no attribute {name!r}")
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = lazy_names(__name__, _LOCATIONS)

@@ -13,13 +13,8 @@ numpy, scipy and the rest are still importing.
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
+from ..lazy import lazy_names
 
 __all__ = ["EXIT_USAGE", "cli", "main"]
 
-
-def __getattr__(name: str) -> Any:
-    if name in __all__:
-        return getattr(importlib.import_module(".app", __name__), name)
-    raise AttributeError(f"module 'railcar.cli' has no attribute {name!r}")
+__getattr__, __dir__ = lazy_names(__name__, dict.fromkeys(__all__, "app"))

@@ -7,8 +7,9 @@ matplotlib.
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from ..lazy import lazy_names
 
 if TYPE_CHECKING:
     from .comparison import COMPARISON_FILES, comparison_markdown, write_comparison
@@ -55,14 +56,4 @@ __all__ = [
     "write_ride",
 ]
 
-
-def __getattr__(name: str) -> Any:
-    if name in _LOCATIONS:
-        value = getattr(importlib.import_module(f".{_LOCATIONS[name]}", __name__), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module 'railcar.output' has no attribute {name!r}")
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = lazy_names(__name__, _LOCATIONS)
