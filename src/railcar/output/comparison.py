@@ -11,19 +11,12 @@ from ..files import staged_folder, write_text
 from ..studies import ComparisonResult
 from .figures import comparison_bode_figure, comparison_time_figure, comparison_trade_off_figure, save_figure
 from .tables import json_text
+from .tables import markdown_cell as cell
 
 __all__ = ["COMPARISON_FILES", "comparison_markdown", "write_comparison"]
 
 COMPARISON_FILES = ("comparison.json", "comparison.md", "figure_controllers.png", "figure_time.png",
                     "figure_trade_off.png")
-
-
-def _cell(value: object, scale: float = 1.0, digits: int = 3) -> str:
-    if value is None:
-        return "-"
-    if isinstance(value, bool):
-        return "yes" if value else "**no**"
-    return f"{float(value) * scale:.{digits}g}"
 
 
 def comparison_markdown(result: ComparisonResult) -> str:
@@ -45,11 +38,11 @@ def comparison_markdown(result: ComparisonResult) -> str:
             lines.append(f"| {entry.layout} | {entry.controller_name} | not designed: {data['error']} |"
                          + " |" * 8)
             continue
-        cells = [_cell(data["stable"]), _cell(data["spectral_radius"], 1, 5),
-                 _cell(data["front_wheelset_peak_displacement_m"], 1e3),
-                 _cell(data["car_rms_lateral_acceleration_m_s2"]),
-                 _cell(data["control_force_rms_n"], 1e-3), _cell(data["noise_force_rms_n"]),
-                 _cell(data["delay_margin_s"], 1e3), _cell(data["disk_margin"]), _cell(data["min_sample_rate_hz"])]
+        cells = [cell(data["stable"]), cell(data["spectral_radius"], 1, 5),
+                 cell(data["front_wheelset_peak_displacement_m"], 1e3),
+                 cell(data["car_rms_lateral_acceleration_m_s2"]),
+                 cell(data["control_force_rms_n"], 1e-3), cell(data["noise_force_rms_n"]),
+                 cell(data["delay_margin_s"], 1e3), cell(data["disk_margin"]), cell(data["min_sample_rate_hz"])]
         lines.append(f"| {entry.layout} | {entry.controller_name} | " + " | ".join(cells) + " |")
     lines += ["", "![trade-offs](figure_trade_off.png)", "", "![controller gains](figure_controllers.png)", "",
               "![time histories](figure_time.png)", ""]

@@ -16,6 +16,7 @@ from ..studies.ride import RideEntry, RideResult
 from ..units import m_s_to_kmh
 from .figures import save_figure
 from .tables import json_text
+from .tables import markdown_cell as cell
 
 __all__ = ["RIDE_FILES", "ride_equal_force_figure", "ride_markdown", "ride_psd_figure", "ride_speed_figure",
            "write_ride"]
@@ -27,14 +28,6 @@ PSD_WHEELSET = "y_1_rel_track"
 _COLOURS = ("k", "C0", "C3", "C2", "C1", "C4", "C5", "C6", "C8", "C9")
 
 
-def _cell(value: object, scale: float = 1.0, digits: int = 3) -> str:
-    if value is None or (isinstance(value, float) and not np.isfinite(value)):
-        return "-"
-    if isinstance(value, bool):
-        return "yes" if value else "**no**"
-    return f"{float(value) * scale:.{digits}g}"
-
-
 def _table(entries: list[dict], with_simulation: bool) -> list[str]:
     header = ("| controller | gain | stable (continuous / sampled) | Wz | N_MV (lateral) | floor rms [m/s^2] "
               "| Wd rms [m/s^2] | wheelset-track rms [mm] | P(flange) | force rms [kN] |")
@@ -43,12 +36,12 @@ def _table(entries: list[dict], with_simulation: bool) -> list[str]:
         if not e.get("designed"):
             lines.append(f"| {e['controller']} | - | not designed: {e.get('error')} | | | | | | | |")
             continue
-        stable = f"{_cell(e['stable'])} / {_cell(e.get('sampled_stable'))}"
-        lines.append(f"| {e['controller']} | {_cell(e['output_gain'])} | {stable} | {_cell(e['wz_lateral'])} "
-                     f"| {_cell(e['n_mv'])} | {_cell(e['car_lateral_acc_rms_m_s2'])} "
-                     f"| {_cell(e['car_lateral_acc_weighted_rms_m_s2'])} "
-                     f"| {_cell(e['wheelset_track_relative_rms_m'], 1e3)} | {_cell(e['flange_contact_probability'])} "
-                     f"| {_cell(e['control_force_rms_n'], 1e-3)} |")
+        stable = f"{cell(e['stable'])} / {cell(e.get('sampled_stable'))}"
+        lines.append(f"| {e['controller']} | {cell(e['output_gain'])} | {stable} | {cell(e['wz_lateral'])} "
+                     f"| {cell(e['n_mv'])} | {cell(e['car_lateral_acc_rms_m_s2'])} "
+                     f"| {cell(e['car_lateral_acc_weighted_rms_m_s2'])} "
+                     f"| {cell(e['wheelset_track_relative_rms_m'], 1e3)} | {cell(e['flange_contact_probability'])} "
+                     f"| {cell(e['control_force_rms_n'], 1e-3)} |")
     if with_simulation:
         lines += ["", "Seeded simulation on the synthesised track (the active controllers through their digital "
                   "implementation):", "",
@@ -65,10 +58,10 @@ def _table(entries: list[dict], with_simulation: bool) -> list[str]:
             if "error" in s:
                 lines.append(f"| {e['controller']} | {s['error']} | | | | | | | |")
                 continue
-            lines.append(f"| {e['controller']} | {_cell(s['wz_lateral'])} | {_cell(s['n_mv'])} "
-                         f"| {_cell(s['car_lateral_acc_rms_m_s2'])} | {_cell(s['car_lateral_acc_weighted_rms_m_s2'])} "
-                         f"| {_cell(s['wheelset_track_relative_rms_m'], 1e3)} | {_cell(s['flange_contact_fraction'])} "
-                         f"| {_cell(s['control_force_rms_n'], 1e-3)} | {_cell(s.get('force_limit_fraction'))} |")
+            lines.append(f"| {e['controller']} | {cell(s['wz_lateral'])} | {cell(s['n_mv'])} "
+                         f"| {cell(s['car_lateral_acc_rms_m_s2'])} | {cell(s['car_lateral_acc_weighted_rms_m_s2'])} "
+                         f"| {cell(s['wheelset_track_relative_rms_m'], 1e3)} | {cell(s['flange_contact_fraction'])} "
+                         f"| {cell(s['control_force_rms_n'], 1e-3)} | {cell(s.get('force_limit_fraction'))} |")
     return lines
 
 
@@ -89,7 +82,7 @@ def ride_markdown(result: RideResult) -> str:
              "N_MV is the lateral part only (the model has no vertical or longitudinal motion).", ""]
     lines += _table(data["controllers"], c.simulate)
     if data["equal_force"]:
-        lines += ["", f"## At equal rms control force ({_cell(data['equal_force_n'], 1e-3)} kN)", "",
+        lines += ["", f"## At equal rms control force ({cell(data['equal_force_n'], 1e-3)} kN)", "",
                   "Each controller's output scaled by the gain shown (u = g K(s) y).", ""]
         lines += _table(data["equal_force"], False)
     if data["speed_sweep"]:
@@ -98,9 +91,9 @@ def ride_markdown(result: RideResult) -> str:
         order = {name: k for k, name in enumerate(c.controllers)}
         rows = sorted(data["controllers"] + data["speed_sweep"], key=lambda e: (e["speed_m_s"], order[e["controller"]]))
         for e in rows:
-            lines.append(f"| {e['speed_km_h']:.4g} | {e['controller']} | {_cell(e.get('stable'))} "
-                         f"| {_cell(e.get('wz_lateral'))} | {_cell(e.get('n_mv'))} "
-                         f"| {_cell(e.get('control_force_rms_n'), 1e-3)} |")
+            lines.append(f"| {e['speed_km_h']:.4g} | {e['controller']} | {cell(e.get('stable'))} "
+                         f"| {cell(e.get('wz_lateral'))} | {cell(e.get('n_mv'))} "
+                         f"| {cell(e.get('control_force_rms_n'), 1e-3)} |")
     return "\n".join(lines) + "\n"
 
 

@@ -21,6 +21,7 @@ from ..studies.robustness import RobustnessResult
 from ..units import m_s_to_kmh
 from .figures import save_figure
 from .tables import json_text
+from .tables import markdown_cell as cell
 
 __all__ = ["ROBUSTNESS_FILES", "robustness_csv", "robustness_markdown", "write_robustness"]
 
@@ -50,14 +51,6 @@ def robustness_csv(result: RobustnessResult) -> str:
     return stream.getvalue()
 
 
-def _cell(value: object, scale: float = 1.0, digits: int = 3) -> str:
-    if value is None:
-        return "-"
-    if isinstance(value, bool):
-        return "yes" if value else "**no**"
-    return f"{float(value) * scale:.{digits}g}"
-
-
 EPS_STATUS_TEXT = {"boundary": "eps_0 found", "stable_throughout": "no eps_0 up to the scan's end (10 s)",
                    "unstable_at_lowest": "unstable already at the scan's start"}
 
@@ -71,7 +64,7 @@ def robustness_markdown(result: RobustnessResult) -> str:
                  for p in result.model.parameters) + ".", "",
              f"Controllers designed on the nominal vehicle at {data['design_speed_km_h']:g} km/h and kept fixed; "
              f"judged at {', '.join(f'{v:g}' for v in data['speeds_km_h'])} km/h with the hardware's actuators. "
-             f"Passive critical speed of the nominal vehicle: {_cell(data['passive_critical_speed_km_h'], 1, 4)} km/h.",
+             f"Passive critical speed of the nominal vehicle: {cell(data['passive_critical_speed_km_h'], 1, 4)} km/h.",
              "", "| controller | stable | worst max Re [1/s] | worst case searched [1/s] | sampled loop stable "
              "| eps_0 / eps (p5) | H2 wheelset [m] p50 | H2 floor [m/s^2] p50 | H2 force [N] p50 "
              "| critical speed, fixed [km/h] | scheduled [km/h] |",
@@ -80,21 +73,21 @@ def robustness_markdown(result: RobustnessResult) -> str:
         worst_case = s.get("worst_case") or {}
         critical = s.get("critical_speed") or {}
         scheduled = (critical.get("scheduled") or {}).get("critical_speed_km_h")
-        scheduled_text = _cell(scheduled, 1, 4) if critical.get("scheduled") else "-"
+        scheduled_text = cell(scheduled, 1, 4) if critical.get("scheduled") else "-"
         if critical.get("scheduled") and scheduled is None:
-            scheduled_text = ("design fails at " + _cell(critical["scheduled"]["design_fails_at_km_h"], 1, 4)
+            scheduled_text = ("design fails at " + cell(critical["scheduled"]["design_fails_at_km_h"], 1, 4)
                               if "design_fails_at_km_h" in critical["scheduled"] else "none up to 540")
 
         def p(key: str, q: str = "p50", summary: dict = s) -> object:
             return (summary.get(f"{key}_percentiles") or {}).get(q)
 
         fixed = critical.get("critical_speed_km_h")
-        fixed_text = _cell(fixed, 1, 4) if fixed is not None else ("none up to 540" if critical else "-")
-        lines.append(f"| {s['controller']} | {_cell(s['fraction_stable'])} | {_cell(s['worst_max_real_eigenvalue'])} "
-                     f"| {_cell(worst_case.get('max_real_eigenvalue_per_s'))} "
-                     f"| {_cell(s.get('fraction_sampled_stable'))} "
-                     f"| {_cell(p('eps_margin', 'p5'))} | {_cell(p('h2_wheelset_rms_m'))} "
-                     f"| {_cell(p('h2_floor_acc_rms_m_s2'))} | {_cell(p('h2_force_rms_n'))} | {fixed_text} "
+        fixed_text = cell(fixed, 1, 4) if fixed is not None else ("none up to 540" if critical else "-")
+        lines.append(f"| {s['controller']} | {cell(s['fraction_stable'])} | {cell(s['worst_max_real_eigenvalue'])} "
+                     f"| {cell(worst_case.get('max_real_eigenvalue_per_s'))} "
+                     f"| {cell(s.get('fraction_sampled_stable'))} "
+                     f"| {cell(p('eps_margin', 'p5'))} | {cell(p('h2_wheelset_rms_m'))} "
+                     f"| {cell(p('h2_floor_acc_rms_m_s2'))} | {cell(p('h2_force_rms_n'))} | {fixed_text} "
                      f"| {scheduled_text} |")
     lines += ["", "H2 figures: stationary rms under independent unit white forces (1 N^2 s) on the four wheelsets. "
               "The worst case searched starts from the corners of the box and the worst samples (Powell's method)."]
@@ -114,7 +107,7 @@ def robustness_markdown(result: RobustnessResult) -> str:
             for v in speeds:
                 entry = s["by_speed_km_h"][f"{v:g}"]
                 sampled = entry.get("fraction_sampled_stable")
-                cells.append(_cell(entry["fraction_stable"]) + (f" ({_cell(sampled)})" if sampled is not None else ""))
+                cells.append(cell(entry["fraction_stable"]) + (f" ({cell(sampled)})" if sampled is not None else ""))
             lines.append(f"| {s['controller']} | " + " | ".join(cells) + " |")
     for s in data["controllers"]:
         worst_case = s.get("worst_case")

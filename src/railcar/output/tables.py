@@ -42,6 +42,16 @@ def json_text(data: dict[str, Any]) -> str:
     return json.dumps(jsonable(data), indent=1, allow_nan=False) + "\n"
 
 
+def markdown_cell(value: object, scale: float = 1.0, digits: int = 3) -> str:
+    """A value in a markdown table: ``-`` for none (or a non-finite number), ``yes`` / ``**no**``
+    for a flag, else the number scaled to ``digits`` significant digits."""
+    if value is None or (isinstance(value, float) and not np.isfinite(value)):
+        return "-"
+    if isinstance(value, bool):
+        return "yes" if value else "**no**"
+    return f"{float(value) * scale:.{digits}g}"
+
+
 def unit_suffix(unit: str) -> str:
     """A unit as it ends a field name: ``m/s^2`` -> ``m_s2``, ``N`` -> ``n``, ``rad`` -> ``rad``."""
     return unit.replace("/", "_").replace("^", "").replace(" ", "_").lower()
