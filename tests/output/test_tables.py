@@ -1,3 +1,6 @@
+"""Cells and tables the reports share."""
+
+from __future__ import annotations
 
 
 def test_markdown_cells_say_none_flags_and_numbers_alike_in_every_report():
