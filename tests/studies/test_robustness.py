@@ -208,3 +208,16 @@ def test_eps_scan_of_the_nominal_vehicle_is_the_designs_own(name, default_vehicl
     row = evaluate_vehicle(default_vehicle, {name: controller}, config)[0]
     assert row["eps_scan_status"] == controller.eps_scan.status
     assert row["eps_0_s"] == controller.eps_scan.eps_0
+
+
+def test_every_ending_of_the_critical_speed_search_is_said_in_words():
+    """The table, the command's summary and the figure read the same entries; none of the ways a
+    search ends (a speed, stable to the ceiling, unstable from the start, a failed design) is
+    mistaken for another."""
+    from railcar.output.robustness import critical_speed_text
+
+    assert critical_speed_text({"critical_speed_km_h": 315.19}) == "315.2"
+    assert critical_speed_text({"critical_speed_km_h": None, "stable_up_to_km_h": 540.0}) == "none up to 540"
+    assert critical_speed_text({"critical_speed_km_h": None, "unstable_at_km_h": 50.0}) == "unstable at 50"
+    assert critical_speed_text({"critical_speed_km_h": None, "design_fails_at_km_h": 422.4}) == "design fails at 422.4"
+    assert critical_speed_text(None) == "-"

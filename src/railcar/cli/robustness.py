@@ -95,14 +95,12 @@ def robustness(samples: int | None, uncertainty: str | None, method: str | None,
     click.echo(f"  {'controller':30} {'stable':>7} {'worst Re':>9} {'searched':>9} {'sampled':>8} "
                f"{'critical [km/h]':>16}")
 
+    from ..output.robustness import critical_speed_text
+
     for s in data["controllers"]:
         worst_case = s.get("worst_case") or {}
         speeds = s.get("critical_speed") or {}
-        critical = text_cell(speeds.get("critical_speed_km_h"), digits=4)
-        if speeds and speeds.get("critical_speed_km_h") is None:
-            fixed = speeds.get("fixed") or {}
-            critical = (f"none to {fixed['stable_up_to_km_h']:.0f}" if "stable_up_to_km_h" in fixed
-                        else f"unstable at {fixed['unstable_at_km_h']:.0f}" if "unstable_at_km_h" in fixed else "-")
+        critical = critical_speed_text(speeds.get("fixed", speeds))
         click.echo(f"  {s['controller']:30} {text_cell(s['fraction_stable']):>7} "
                    f"{text_cell(s['worst_max_real_eigenvalue']):>9} "
                    f"{text_cell(worst_case.get('max_real_eigenvalue_per_s')):>9} "

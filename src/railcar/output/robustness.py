@@ -17,7 +17,7 @@ from matplotlib.colors import TwoSlopeNorm
 from matplotlib.figure import Figure
 
 from ..files import write_text
-from ..studies.robustness import RobustnessResult
+from ..studies.robustness import CRITICAL_SEARCH_M_S, RobustnessResult
 from ..units import m_s_to_kmh
 from .figures import save_figure
 from .tables import json_text
@@ -72,17 +72,12 @@ def robustness_markdown(result: RobustnessResult) -> str:
     for s in data["controllers"]:
         worst_case = s.get("worst_case") or {}
         critical = s.get("critical_speed") or {}
-        scheduled = (critical.get("scheduled") or {}).get("critical_speed_km_h")
-        scheduled_text = cell(scheduled, 1, 4) if critical.get("scheduled") else "-"
-        if critical.get("scheduled") and scheduled is None:
-            scheduled_text = ("design fails at " + cell(critical["scheduled"]["design_fails_at_km_h"], 1, 4)
-                              if "design_fails_at_km_h" in critical["scheduled"] else "none up to 540")
 
         def p(key: str, q: str = "p50", summary: dict = s) -> object:
             return (summary.get(f"{key}_percentiles") or {}).get(q)
 
-        fixed = critical.get("critical_speed_km_h")
-        fixed_text = cell(fixed, 1, 4) if fixed is not None else ("none up to 540" if critical else "-")
+        fixed_text = critical_speed_text(critical.get("fixed", critical))
+        scheduled_text = critical_speed_text(critical.get("scheduled"))
         lines.append(f"| {s['controller']} | {cell(s['fraction_stable'])} | {cell(s['worst_max_real_eigenvalue'])} "
                      f"| {cell(worst_case.get('max_real_eigenvalue_per_s'))} "
                      f"| {cell(s.get('fraction_sampled_stable'))} "
@@ -162,22 +157,37 @@ def map_figure(result: RobustnessResult) -> Figure:
     return figure
 
 
+def critical_speed_text(entry: dict | None) -> str:
+    """A closed-loop critical-speed entry (:func:`~railcar.studies.robustness.closed_loop_critical_speed`,
+    or the passive car's) in words: the speed, or how the search ended without one."""
+    if not entry:
+        return "-"
+    for key, words in (("critical_speed_km_h", "{:.4g}"), ("design_fails_at_km_h", "design fails at {:.4g}"),
+                       ("unstable_at_km_h", "unstable at {:.4g}"), ("stable_up_to_km_h", "none up to {:.4g}")):
+        if entry.get(key) is not None:
+            return words.format(entry[key])
+    return "-"
+
+
 def speeds_figure(result: RobustnessResult) -> Figure:
     """Each controller's closed-loop critical speed, fixed and scheduled with speed: hatched where
-    the loop is stable up to the search's ceiling, cross-hatched up to where a scheduled design fails."""
+    the loop is stable up to the search's ceiling, cross-hatched up to where a scheduled design fails,
+    dotted where the loop is unstable from the search's lowest speed."""
     figure = Figure(figsize=(8.0, 4.5), layout="constrained")
     axes = figure.subplots()
     names = list(result.config.controllers)
-    ceiling = 540.0
+    ceiling = m_s_to_kmh(CRITICAL_SEARCH_M_S[1])
     labelled: set[str] = set()
 
     def bar(position: float, entry: dict, color: str, label: str) -> None:
         speed = entry.get("critical_speed_km_h")
-        fails = entry.get("design_fails_at_km_h")
+        fails, unstable = entry.get("design_fails_at_km_h"), entry.get("unstable_at_km_h")
         if speed is not None:
             height, hatch, kind = speed, None, label
         elif fails is not None:
             height, hatch, kind = fails, "xx", f"{label}: design fails"
+        elif unstable is not None:
+            height, hatch, kind = unstable, "..", f"{label}: unstable from the lowest speed"
         else:
             height, hatch, kind = entry.get("stable_up_to_km_h") or ceiling, "//", f"{label}: none up to the ceiling"
         axes.bar(position, height, 0.4, color=color, hatch=hatch, edgecolor="k" if hatch else color,
