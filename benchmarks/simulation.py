@@ -15,7 +15,7 @@ perturbed parameters (+-10 %, uniform) under the nominal controller, over 2000 s
 
 Everything runs with the environment as it is (no thread variables set): the BLAS's own thread
 count for python-control and scipy, and for railcar's engine whatever it chooses itself (one
-thread for its small products, :mod:`railcar.lti.threads`). The header says which BLAS, with how
+thread for its small products, :mod:`railcar.threads`). The header says which BLAS, with how
 many threads, and the machine's load. ``--busy`` keeps one core busy with another process for the
 whole run (a machine doing something else, as machines are).
 
@@ -78,7 +78,7 @@ def flop_floor(n: int, m: int, q: int, steps: int) -> tuple[float, float, float]
     of the lifted form's ``2 L m q`` (block-Toeplitz) + ``2 n q`` (free response) + ``2 m n`` (chunk
     ends) + ``4 n^2 / L`` (start states); that many flops for ``steps`` at the rate of a large
     one-thread matrix product (the most this core does); and that rate."""
-    from railcar.lti.threads import one_blas_thread
+    from railcar.threads import one_blas_thread
 
     per_step = min(2 * L * m * q + 2 * n * q + 2 * m * n + 4 * n * n / L for L in range(1, 257))
     a = np.random.default_rng(0).standard_normal((1000, 1000))

@@ -10,10 +10,10 @@ for every task and yields ``(position, result)`` in the order they complete:
 * ``scheduler="tcp://host:port"``: the Dask cluster there (``dask.distributed``), the context
   scattered to every worker once.
 
-Every task runs with the BLAS limited to one thread (``threadpoolctl``): on small matrices one
-thread is faster than two, N processes on N cores do not fight over them, and a result does not
-depend on where it ran, so the same seed gives the same numbers in one process, in many and on
-Dask.
+Every task runs with the BLAS limited to one thread (:func:`railcar.threads.one_blas_thread`): on
+small matrices one thread is faster than two, N processes on N cores do not fight over them, and a
+result does not depend on where it ran, so the same seed gives the same numbers in one process, in
+many and on Dask.
 """
 
 from __future__ import annotations
@@ -37,10 +37,9 @@ _WORKER_CONTEXT: Any = None
 
 
 def _single_threaded(function: Callable[[Any, Any], Any], context: Any, task: Any) -> Any:
-    import numpy  # noqa: F401 (the BLAS must be loaded for threadpoolctl to limit it)
-    from threadpoolctl import threadpool_limits
+    from .threads import one_blas_thread
 
-    with threadpool_limits(limits=1):
+    with one_blas_thread():
         return function(context, task)
 
 

@@ -30,7 +30,7 @@ solved on two levels: about sqrt(K) groups whose ends from rest are one product,
 the group starts, then all groups advanced together, one product per step. States, when asked
 for, are outputs with ``C = I``. Nothing is approximated: the arithmetic is that of the plain
 recurrence, summed in another order. The BLAS runs on one thread for these products
-(:mod:`.threads`). ``benchmarks/simulation.py`` compares the engine with
+(:mod:`railcar.threads`). ``benchmarks/simulation.py`` compares the engine with
 ``control.forced_response`` and ``scipy.signal.lsim`` on the same work. Batches of input
 signals are more rows of the same products.
 """
@@ -48,10 +48,10 @@ import scipy.linalg
 
 from ..errors import SimulationError
 from ..files import write_text
+from ..threads import one_blas_thread
 from ..units import as_positive
 from .balance import balance_state_space
 from .named import NamedSystem
-from .threads import one_blas_thread
 
 __all__ = [
     "HOLDS",

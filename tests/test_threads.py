@@ -6,7 +6,7 @@ import numpy as np
 from threadpoolctl import threadpool_info, threadpool_limits
 
 from railcar.lti import discretize, propagate
-from railcar.lti.threads import one_blas_thread
+from railcar.threads import one_blas_thread
 
 
 def blas_threads() -> list[int]:
