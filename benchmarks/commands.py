@@ -18,6 +18,8 @@ import sys
 import tempfile
 import time
 
+from machine import load_average
+
 REPEATS = 3
 
 
@@ -38,9 +40,8 @@ def median_time(commands: list[list[str]], cwd: str) -> float:
 
 def main() -> None:
     railcar = railcar_command()
-    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     threads = os.environ.get("OPENBLAS_NUM_THREADS", "unset (the BLAS's default)")
-    print(f"cores: {os.cpu_count()}, load average {load:.2f}, OPENBLAS_NUM_THREADS {threads}; "
+    print(f"cores: {os.cpu_count()}, load average {load_average():.2f}, OPENBLAS_NUM_THREADS {threads}; "
           f"median of {REPEATS} runs each")
     with tempfile.TemporaryDirectory() as folder:
         reference = median_time([[sys.executable, "-c", "import numpy, scipy.linalg"]] * REPEATS, folder)

@@ -23,12 +23,12 @@ relative difference is printed): both compute the same thing. The BLAS runs on o
 
 from __future__ import annotations
 
-import os
 import time
 
 import numpy as np
 import scipy.linalg
-from threadpoolctl import threadpool_info, threadpool_limits
+from machine import machine_line
+from threadpoolctl import threadpool_limits
 
 from railcar.dynamics import FLOOR_ACCELERATIONS
 from railcar.dynamics.plant import APPLIED_FORCES
@@ -125,9 +125,7 @@ def largest_difference(rows: list[dict], reference: dict[tuple[int, str], dict[s
 
 def main() -> None:
     vehicle = VehicleParameters.default()
-    blas = [(pool["internal_api"], pool["num_threads"]) for pool in threadpool_info() if pool["user_api"] == "blas"]
-    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    print(f"cores: {os.cpu_count()}, load average {load:.2f}, BLAS as installed: {blas}; "
+    print(f"{machine_line()}; "
           "every figure below on 1 BLAS thread per process")
     with threadpool_limits(limits=1):
         plain_rate, reference = plain(vehicle, PLAIN_SAMPLES, SWEEP_SAMPLES)

@@ -29,7 +29,6 @@ Run: ``python benchmarks/simulation.py [--busy]`` (about a minute on 2 cores). T
 
 from __future__ import annotations
 
-import os
 import subprocess
 import sys
 import time
@@ -37,6 +36,7 @@ import time
 import control
 import numpy as np
 import scipy.signal
+from machine import machine_line
 
 from railcar.controllers import SlidingManifoldDesigner
 from railcar.dynamics import build_plant, wheelset_delays
@@ -86,15 +86,6 @@ def flop_floor(n: int, m: int, q: int, steps: int) -> tuple[float, float, float]
         seconds, _ = best_time(lambda: a @ a, 5)
     rate = 2 * 1000**3 / seconds
     return per_step, per_step * steps / rate, rate
-
-
-def machine_line() -> str:
-    from threadpoolctl import threadpool_info
-
-    blas = sorted({(pool["internal_api"], pool["num_threads"]) for pool in threadpool_info()
-                   if pool["user_api"] == "blas"})
-    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    return f"cores: {os.cpu_count()}, load average {load:.2f}, BLAS as installed: {blas}"
 
 
 def main() -> None:
