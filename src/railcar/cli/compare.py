@@ -49,7 +49,11 @@ def compare(controllers: str | None, sensors: str | None, speed: float | None, d
              "hardware": hardware_from_options({key: hardware[key] for key in HARDWARE_OPTIONS})}
     config = ComparisonConfig(**given(settings))
     vehicle = load_vehicle(vehicle_source)
-    steps = comparison_steps(config) + (3 if out_dir else 0)
+    steps = comparison_steps(config)
+    if out_dir is not None:  # one step per figure written
+        from ..output.comparison import COMPARISON_FIGURES
+
+        steps += len(COMPARISON_FIGURES)
     with Progress(steps, "compare", f"{len(config.controllers)} controllers on {len(config.layouts)} layouts, "
                   f"{config.duration_s:g} s of disturbance each") as progress:
         result = compare_controllers(vehicle, config, progress)

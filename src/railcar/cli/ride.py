@@ -76,7 +76,11 @@ def ride(track: str | None, speed: float | None, speeds: str | None, controllers
     }
     config = RideConfig(**given(settings))
     vehicle = load_vehicle(vehicle_source)
-    steps = ride_steps(config) + (3 if out_dir else 0)
+    steps = ride_steps(config)
+    if out_dir is not None:  # one step per figure written
+        from ..output.ride import RIDE_FIGURES
+
+        steps += len(RIDE_FIGURES)
     with Progress(steps, "ride", f"{len(config.controllers)} controllers at {len(config.speeds_m_s)} speeds on "
                   f"{config.track}") as progress:
         result = run_ride(vehicle, config, progress)

@@ -76,7 +76,11 @@ def robustness(samples: int | None, uncertainty: str | None, method: str | None,
     config = RobustnessConfig(**given(settings))
     vehicle = load_vehicle(vehicle_source)
     where = f"on {scheduler}" if scheduler else f"on {config.workers} process{'es' if config.workers > 1 else ''}"
-    steps = robustness_steps(config) + (3 if out_dir else 0)
+    steps = robustness_steps(config)
+    if out_dir is not None:  # one step per figure written
+        from ..output.robustness import ROBUSTNESS_FIGURES
+
+        steps += len(ROBUSTNESS_FIGURES)
     with Progress(steps, "robustness", f"{config.samples} vehicles x {len(config.controllers)} controllers x "
                   f"{len(config.speeds_m_s)} speeds {where}") as progress:
         result = run_robustness(vehicle, config, out_dir, resume, progress)

@@ -9,14 +9,16 @@ from pathlib import Path
 
 from ..files import staged_folder, write_text
 from ..studies import ComparisonResult
-from .figures import comparison_bode_figure, comparison_time_figure, comparison_trade_off_figure, save_figure
+from .figures import comparison_bode_figure, comparison_time_figure, comparison_trade_off_figure, save_figures
 from .tables import json_text
 from .tables import markdown_cell as cell
 
-__all__ = ["COMPARISON_FILES", "comparison_markdown", "write_comparison"]
+__all__ = ["COMPARISON_FIGURES", "COMPARISON_FILES", "comparison_markdown", "write_comparison"]
 
-COMPARISON_FILES = ("comparison.json", "comparison.md", "figure_controllers.png", "figure_time.png",
-                    "figure_trade_off.png")
+#: The comparison's figures: file name -> drawing function.
+COMPARISON_FIGURES = {"figure_trade_off.png": comparison_trade_off_figure,
+                      "figure_controllers.png": comparison_bode_figure, "figure_time.png": comparison_time_figure}
+COMPARISON_FILES = ("comparison.json", "comparison.md", *COMPARISON_FIGURES)
 
 
 def comparison_markdown(result: ComparisonResult) -> str:
@@ -55,10 +57,5 @@ def write_comparison(result: ComparisonResult, out_dir: str | os.PathLike[str],
     with staged_folder(out_dir, "railcar-compare") as staging:
         write_text(staging / "comparison.json", json_text(result.to_dict()))
         write_text(staging / "comparison.md", comparison_markdown(result))
-        for name, draw in (("figure_trade_off.png", comparison_trade_off_figure),
-                           ("figure_controllers.png", comparison_bode_figure),
-                           ("figure_time.png", comparison_time_figure)):
-            save_figure(draw(result), staging / name)
-            if progress is not None:
-                progress(1)
+        save_figures(result, COMPARISON_FIGURES, staging, progress)
     return staging.written

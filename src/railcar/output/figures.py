@@ -10,14 +10,16 @@ from __future__ import annotations
 
 import io
 import os
+from collections.abc import Callable, Mapping
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from matplotlib.figure import Figure
 
 from ..dynamics import StabilityAnalysis
 from ..errors import ExportError
-from ..files import write_bytes
+from ..files import StagedFolder, write_bytes
 from ..studies import ComparisonResult, ExperimentResult
 from ..units import m_s_to_kmh
 
@@ -31,6 +33,7 @@ __all__ = [
     "run_label",
     "run_style",
     "save_figure",
+    "save_figures",
     "stability_figure",
 ]
 
@@ -69,6 +72,21 @@ def figure_format(path: str | os.PathLike[str]) -> str:
         raise ExportError(f"cannot write a figure to {os.fspath(path)!r}: use a file name ending in "
                           f"{', '.join('.' + f for f in FIGURE_FORMATS)}")
     return suffix
+
+
+def save_figures(result: object, figures: Mapping[str, Callable[[Any], Figure]], folder: Path | StagedFolder,
+                 progress: Callable[[int], object] | None = None) -> list[Path]:
+    """Draw each of ``figures`` (file name -> its drawing function of ``result``) into ``folder`` (a
+    directory, or the staging folder of files written all or none), each file complete or absent,
+    with ``progress(1)`` after each; the paths written."""
+    written = []
+    for name, draw in figures.items():
+        path = folder / name
+        save_figure(draw(result), path)
+        written.append(path)
+        if progress is not None:
+            progress(1)
+    return written
 
 
 def save_figure(figure: Figure, path: str | os.PathLike[str], tight: bool = True) -> None:

@@ -14,14 +14,13 @@ from matplotlib.figure import Figure
 from ..files import staged_folder, write_text
 from ..studies.ride import RideEntry, RideResult
 from ..units import m_s_to_kmh
-from .figures import save_figure
+from .figures import save_figures
 from .tables import json_text
 from .tables import markdown_cell as cell
 
-__all__ = ["RIDE_FILES", "ride_equal_force_figure", "ride_markdown", "ride_psd_figure", "ride_speed_figure",
-           "write_ride"]
+__all__ = ["RIDE_FIGURES", "RIDE_FILES", "ride_equal_force_figure", "ride_markdown", "ride_psd_figure",
+           "ride_speed_figure", "write_ride"]
 
-RIDE_FILES = ("ride.json", "ride.md", "figure_ride_psd.png", "figure_ride_speed.png", "figure_ride_equal_force.png")
 #: The floor point and wheelset the PSD figure shows.
 PSD_FLOOR_POINT = "floor_lateral_acceleration_front"
 PSD_WHEELSET = "y_1_rel_track"
@@ -178,15 +177,17 @@ def ride_equal_force_figure(result: RideResult) -> Figure:
     return figure
 
 
+#: The ride's figures: file name -> drawing function.
+RIDE_FIGURES = {"figure_ride_psd.png": ride_psd_figure, "figure_ride_speed.png": ride_speed_figure,
+                "figure_ride_equal_force.png": ride_equal_force_figure}
+RIDE_FILES = ("ride.json", "ride.md", *RIDE_FIGURES)
+
+
 def write_ride(result: RideResult, out_dir: str | os.PathLike[str],
                progress: Callable[[int], object] | None = None) -> list[Path]:
     """Write :data:`RIDE_FILES` to ``out_dir``, all or none."""
     with staged_folder(out_dir, "railcar-ride") as staging:
         write_text(staging / "ride.json", json_text(result.to_dict()))
         write_text(staging / "ride.md", ride_markdown(result))
-        for name, draw in (("figure_ride_psd.png", ride_psd_figure), ("figure_ride_speed.png", ride_speed_figure),
-                           ("figure_ride_equal_force.png", ride_equal_force_figure)):
-            save_figure(draw(result), staging / name)
-            if progress is not None:
-                progress(1)
+        save_figures(result, RIDE_FIGURES, staging, progress)
     return staging.written

@@ -19,14 +19,12 @@ from matplotlib.figure import Figure
 from ..files import write_text
 from ..studies.robustness import CRITICAL_SEARCH_M_S, RobustnessResult
 from ..units import m_s_to_kmh
-from .figures import save_figure
+from .figures import save_figures
 from .tables import json_text
 from .tables import markdown_cell as cell
 
-__all__ = ["ROBUSTNESS_FILES", "robustness_csv", "robustness_markdown", "write_robustness"]
+__all__ = ["ROBUSTNESS_FIGURES", "ROBUSTNESS_FILES", "robustness_csv", "robustness_markdown", "write_robustness"]
 
-ROBUSTNESS_FILES = ("robustness.csv", "robustness.json", "robustness.md", "figure_robustness_eigenvalues.png",
-                    "figure_robustness_map.png", "figure_robustness_speeds.png")
 
 
 def _text(value: object) -> str:
@@ -209,9 +207,16 @@ def speeds_figure(result: RobustnessResult) -> Figure:
     return figure
 
 
+#: The sweep's figures: file name -> drawing function.
+ROBUSTNESS_FIGURES = {"figure_robustness_eigenvalues.png": eigenvalue_figure, "figure_robustness_map.png": map_figure,
+                      "figure_robustness_speeds.png": speeds_figure}
+ROBUSTNESS_FILES = ("robustness.csv", "robustness.json", "robustness.md", *ROBUSTNESS_FIGURES)
+
+
 def write_robustness(result: RobustnessResult, out_dir: str | os.PathLike[str],
                      progress: Callable[[int], object] | None = None) -> list[Path]:
-    """Write :data:`ROBUSTNESS_FILES` into ``out_dir``, each completely or not at all."""
+    """Write :data:`ROBUSTNESS_FILES` into ``out_dir`` (the sweep's folder, which keeps its
+    ``samples.jsonl``), each completely or not at all."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     written = []
@@ -219,10 +224,4 @@ def write_robustness(result: RobustnessResult, out_dir: str | os.PathLike[str],
                        ("robustness.md", robustness_markdown(result))):
         write_text(out / name, text)
         written.append(out / name)
-    for name, draw in (("figure_robustness_eigenvalues.png", eigenvalue_figure), ("figure_robustness_map.png",
-                       map_figure), ("figure_robustness_speeds.png", speeds_figure)):
-        save_figure(draw(result), out / name)
-        written.append(out / name)
-        if progress is not None:
-            progress(1)
-    return written
+    return written + save_figures(result, ROBUSTNESS_FIGURES, out, progress)
