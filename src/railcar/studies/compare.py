@@ -12,12 +12,9 @@ loop with the implementation's delay plus half a sample, where the sampled loop 
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
-
-import numpy as np
 
 from ..controllers import (
     DESIGNERS,
@@ -181,28 +178,3 @@ def compare_controllers(vehicle: VehicleParameters, config: ComparisonConfig | N
 
 def comparison_steps(config: ComparisonConfig) -> int:
     return len(config.layouts) * len(config.controllers)
-
-
-def with_hardware(config: ComparisonConfig, **changes: Any) -> ComparisonConfig:
-    """A copy of ``config`` with some hardware settings changed (``sample_rate_hz``, ``delay_samples``,
-    ``force_limit_n``, ``sensor_noise_rms``, ``actuator_bandwidth_hz``, ``actuator_order``)."""
-    hardware = config.hardware
-    implementation = hardware.implementation
-    actuator = hardware.actuator
-    implementation_changes = {k: v for k, v in changes.items() if k in {
-        "sample_rate_hz", "delay_samples", "force_limit_n", "sensor_noise_rms", "discretisation"}}
-    implementation = dataclasses.replace(implementation, **implementation_changes)
-    if "actuator_bandwidth_hz" in changes or "actuator_order" in changes:
-        from ..dynamics.actuator import Actuator
-
-        base = actuator or Actuator()
-        actuator = dataclasses.replace(base, bandwidth_hz=changes.get("actuator_bandwidth_hz", base.bandwidth_hz),
-                                       order=changes.get("actuator_order", base.order))
-    return dataclasses.replace(config, hardware=Hardware(actuator, implementation))
-
-
-def trade_off_arrays(result: ComparisonResult, layout: str) -> dict[str, np.ndarray]:
-    """The noise trade-off of a layout as arrays (noise force, displacement ratio), for figures."""
-    points = result.noise_trade_off.get(layout, [])
-    return {"noise_force_rms_n": np.array([p["noise_force_rms_n"] for p in points]),
-            "displacement_rms_ratio": np.array([p["displacement_rms_ratio"] for p in points])}
