@@ -21,7 +21,10 @@ whole run (a machine doing something else, as machines are).
 
 The flop floor of the single case: the least flops per step of an exact recurrence (the lifted
 form at its best chunk length; about 3,700 for this loop), at the rate of a large one-thread
-matrix product on this core.
+matrix product on this core. The speed of these shared machines changes by up to two times from
+one second to the next, so the engine and that product are timed in turn, round after round, and
+the engine's multiple of the floor is the median over the rounds of each round's own ratio; the
+other tools are timed in the same rounds.
 
 Run: ``python benchmarks/simulation.py [--busy]`` (about a minute on 2 cores). The last line reads
 ``ratio_vs_forced_response=<number> max_rel_diff=<number>`` for the single case.
@@ -73,19 +76,37 @@ def loop_matrices(controller, plant=None, all_outputs=False):
     return A, B, C, D
 
 
-def flop_floor(n: int, m: int, q: int, steps: int) -> tuple[float, float, float]:
+def flop_floor(n: int, m: int, q: int) -> float:
     """Flops per step of an exact recurrence at the engine's accuracy, the least over chunk lengths L
     of the lifted form's ``2 L m q`` (block-Toeplitz) + ``2 n q`` (free response) + ``2 m n`` (chunk
-    ends) + ``4 n^2 / L`` (start states); that many flops for ``steps`` at the rate of a large
-    one-thread matrix product (the most this core does); and that rate."""
+    ends) + ``4 n^2 / L`` (start states)."""
+    return min(2 * L * m * q + 2 * n * q + 2 * m * n + 4 * n * n / L for L in range(1, 257))
+
+
+def large_product_seconds() -> float:
+    """One 1000 x 1000 matrix product on one BLAS thread (the most flops a second this core does)."""
     from railcar.threads import one_blas_thread
 
-    per_step = min(2 * L * m * q + 2 * n * q + 2 * m * n + 4 * n * n / L for L in range(1, 257))
     a = np.random.default_rng(0).standard_normal((1000, 1000))
     with one_blas_thread():
-        seconds, _ = best_time(lambda: a @ a, 5)
-    rate = 2 * 1000**3 / seconds
-    return per_step, per_step * steps / rate, rate
+        start = time.perf_counter()
+        a @ a
+        return time.perf_counter() - start
+
+
+def rounds(functions: dict, count: int) -> tuple[dict, dict]:
+    """Run each function once a round, in turn, for ``count`` rounds: the best time of each and the
+    last value it returned (see the module docstring for why in turn)."""
+    best, values = {name: np.inf for name in functions}, {}
+    times: dict = {name: [] for name in functions}
+    for _ in range(count):
+        for name, function in functions.items():
+            start = time.perf_counter()
+            values[name] = function()
+            elapsed = time.perf_counter() - start
+            times[name].append(elapsed)
+            best[name] = min(best[name], elapsed)
+    return best, {"values": values, "times": times}
 
 
 def main() -> None:
@@ -113,23 +134,39 @@ def run() -> None:
     U = wheelset_signals(BandLimitedNoise(duration, seed=1, noise_interval=dt), t, delays) * 1e4
     print(f"single case: {A.shape[0]} states, {B.shape[1]} inputs, {C.shape[0]} outputs, {len(t) - 1} steps, "
           f"first-order hold")
-    railcar_time, ours = best_time(lambda: simulate_linear_system(A, B, C, D, t, U, return_states=False), 7)
     system = control.ss(A, B, C, D)
-    forced_time, theirs = best_time(lambda: control.forced_response(system, t, U.T), 3)
-    lsim_time, (_, lsim_outputs, _) = best_time(lambda: scipy.signal.lsim((A, B, C, D), U, t, interp=True), 3)
-    states_time, _ = best_time(lambda: simulate_linear_system(A, B, C, D, t, U, return_states=True), 3)
+    A38, B38, C38, D38 = loop_matrices(controller, all_outputs=True)
+    system38 = control.ss(A38, B38, C38, D38)
+    best, run = rounds({
+        "railcar": lambda: simulate_linear_system(A, B, C, D, t, U, return_states=False),
+        "large product": large_product_seconds,
+        "forced_response": lambda: control.forced_response(system, t, U.T),
+        "lsim": lambda: scipy.signal.lsim((A, B, C, D), U, t, interp=True),
+        "railcar states": lambda: simulate_linear_system(A, B, C, D, t, U, return_states=True),
+        "railcar all": lambda: simulate_linear_system(A38, B38, C38, D38, t, U, return_states=False),
+        "forced_response all": lambda: control.forced_response(system38, t, U.T),
+    }, 5)
+    values, times = run["values"], run["times"]
+    ours, theirs, lsim_outputs = values["railcar"], values["forced_response"], values["lsim"][1]
+    railcar_time, forced_time, lsim_time = best["railcar"], best["forced_response"], best["lsim"]
+    all_time, forced_all_time = best["railcar all"], best["forced_response all"]
     difference_forced = relative_difference(ours.outputs, theirs.outputs.T)
     difference_lsim = relative_difference(ours.outputs, lsim_outputs)
-    A38, B38, C38, D38 = loop_matrices(controller, all_outputs=True)
-    all_time, ours_all = best_time(lambda: simulate_linear_system(A38, B38, C38, D38, t, U, return_states=False), 7)
-    forced_all_time, theirs_all = best_time(lambda: control.forced_response(control.ss(A38, B38, C38, D38), t, U.T), 2)
-    difference_all = relative_difference(ours_all.outputs, theirs_all.outputs.T)
-    floor_flops, floor_time, rate = flop_floor(A.shape[0], B.shape[1], C.shape[0], len(t) - 1)
+    difference_all = relative_difference(values["railcar all"].outputs, values["forced_response all"].outputs.T)
+    floor_flops = flop_floor(A.shape[0], B.shape[1], C.shape[0])
+    steps = len(t) - 1
+    # each round's floor at that round's rate: floor flops x steps / (2e9 flops / product time)
+    floor_times = [floor_flops * steps * product / 2e9 for product in times["large product"]]
+    multiples = [engine / floor for engine, floor in zip(times["railcar"], floor_times, strict=True)]
+    rate = 2e9 / best["large product"]
     print(f"  flop floor: {floor_flops:.0f} flops per step (an exact lifted recurrence at its best chunk), "
-          f"{floor_time * 1e3:.1f} ms at this core's {rate / 1e9:.1f} GFlop/s (one-thread dgemm, 1000 x 1000)")
+          f"{floor_flops * steps / rate * 1e3:.1f} ms at this core's best {rate / 1e9:.1f} GFlop/s "
+          f"(one-thread dgemm, 1000 x 1000; {min(2e9 / p for p in times['large product']) / 1e9:.0f} to "
+          f"{rate / 1e9:.0f} over the rounds)")
     print(f"  railcar engine (outputs)           {railcar_time * 1e3:8.1f} ms   "
-          f"{railcar_time / floor_time:4.2f} x the floor")
-    print(f"  railcar engine (outputs and states) {states_time * 1e3:7.1f} ms")
+          f"{np.median(multiples):4.2f} x the floor (median of the rounds; {min(multiples):.2f} to "
+          f"{max(multiples):.2f})")
+    print(f"  railcar engine (outputs and states) {best['railcar states'] * 1e3:7.1f} ms")
     print(f"  control.forced_response            {forced_time * 1e3:8.1f} ms   ratio {forced_time / railcar_time:6.1f}"
           f"   max rel diff {difference_forced:.2e}")
     print(f"  scipy.signal.lsim (interp=True)    {lsim_time * 1e3:8.1f} ms   ratio {lsim_time / railcar_time:6.1f}"

@@ -78,6 +78,31 @@ def test_chunked_recurrence_equals_the_plain_one():
 
 
 @pytest.mark.parametrize("hold", ["zoh", "foh"])
+@pytest.mark.parametrize("samples", [1, 2, 3, 17, 64, 65, 1000, 4097])
+def test_every_grid_and_chunk_length_equals_the_plain_recurrence(hold, samples):
+    """Grids shorter than a chunk, a chunk longer than the grid, grids that fill the groups of
+    chunks exactly and ones that leave them ragged, batches of signals, a start state: the
+    regrouped recurrence gives the plain one's states and outputs in each case."""
+    A, B, C, D = well_conditioned_system(n=7, m=2, p=3, seed=4)
+    rng = np.random.default_rng(samples)
+    system = discretize(A, B, 1e-3, hold)
+    U = rng.standard_normal((3, samples, 2))
+    x0 = rng.standard_normal((3, 7))
+    reference = np.zeros((3, samples, 7))
+    reference[:, 0] = x0
+    for k in range(samples - 1):
+        reference[:, k + 1] = (reference[:, k] @ system.Phi.T + U[:, k] @ system.Gamma_0.T
+                               + U[:, k + 1] @ system.Gamma_1.T)
+    for chunk_length in (1, 2, 3, 7, 16, 64, 256):
+        states, outputs = propagate(system, U, x0=x0, output_matrix=C, feedthrough=D, chunk_length=chunk_length)
+        assert relative_difference(states.reshape(-1, 7), reference.reshape(-1, 7)) < 1e-12
+        assert relative_difference(outputs.reshape(-1, 3), (reference @ C.T + U @ D.T).reshape(-1, 3)) < 1e-12
+        _, single = propagate(system, U[1], x0=x0[1], output_matrix=C, return_states=False,
+                              chunk_length=chunk_length, feedthrough=D)
+        assert relative_difference(single, outputs[1]) < 1e-12
+
+
+@pytest.mark.parametrize("hold", ["zoh", "foh"])
 def test_stiff_system_stays_exact(hold):
     """Poles at -1e5 and -1 rad/s with dt = 1e-3: the fast mode is 100 time constants per step, yet
     the step response equals the analytic one at every sample (an explicit integrator would blow up)."""
@@ -141,3 +166,6 @@ def test_bad_grids_and_inputs_are_refused():
         discretize(A, B, 0.1, "cubic")
     with pytest.raises(SimulationError, match="positive"):
         time_grid(-1.0, 0.1)
+    for chunk_length in (0, 257, 2.5):
+        with pytest.raises(SimulationError, match=f"chunk length {chunk_length!r}"):
+            propagate(discretize(A, B, 0.1), np.zeros((3, 1)), chunk_length=chunk_length)

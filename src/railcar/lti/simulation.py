@@ -22,15 +22,17 @@ state and its own inputs by the block-Toeplitz relation
 
     y_(c,j) = C Phi^j s_c + sum_(i<j) C Phi^(j-1-i) Gamma w_(c,i) + D' w_(c,j),
 
-so the outputs of all chunks are one matrix product, ``Y = [S W] [O; T]``, with ``C Phi^j`` in
-``O`` and the Markov blocks ``C Phi^k Gamma`` in ``T``; ``Y`` comes out in time order. ``T`` is
-block upper triangular, so the product is made in two halves that skip its zero block. The chunk
-start states obey their own recurrence ``s_(c+1) = Phi^L s_c + Z_c`` (``Z`` one more product),
-solved on two levels: about sqrt(K) groups whose ends from rest are one product, a short loop over
-the group starts, then all groups advanced together, one product per step. States, when asked
-for, are outputs with ``C = I``. Nothing is approximated: the arithmetic is that of the plain
-recurrence, summed in another order. The BLAS runs on one thread for these products
-(:mod:`railcar.threads`). ``benchmarks/simulation.py`` compares the engine with
+so a chunk's outputs are its row ``[s_c, w_c]`` times ``[O; T]``, with ``C Phi^j`` in ``O`` and
+the Markov blocks ``C Phi^k Gamma`` in ``T``, in time order; ``T`` is block upper triangular, so
+the product is made in two halves that skip its zero block. The next chunk's start is the same row
+times ``[(Phi^L)^T; ...]``, ``s_(c+1) = Phi^L s_c + Z_c``, a recurrence of its own. The chunks are
+cut into about sqrt(K) groups of consecutive chunks, and every group advances by one chunk in one
+product: all groups from rest to their ends, a short recurrence in ``Phi^(G L)`` for the group
+starts, then all groups again from their starts, each step's product giving the outputs of a
+chunk of every group and the next starts (the products stay small enough for the cache, the
+outputs are written once). States, when asked for, are outputs with ``C = I``. Nothing is
+approximated: the arithmetic is that of the plain recurrence, summed in another order. The BLAS
+runs on one thread for these products (:mod:`railcar.threads`). ``benchmarks/simulation.py`` compares the engine with
 ``control.forced_response`` and ``scipy.signal.lsim`` on the same work. Batches of input
 signals are more rows of the same products.
 """
@@ -125,12 +127,16 @@ def discretize(A: np.ndarray, B: np.ndarray, dt: float, hold: str = "foh") -> Di
 
 
 #: Samples per chunk of the lifted recurrence, ``L = sqrt(CHUNK_FACTOR n^2 / (m q))`` within
-#: :data:`CHUNK_LENGTH_RANGE`: the block-Toeplitz product costs ``2 L m q`` flops per step, the
-#: start-state recursion about ``n^2 / L`` in small, slow products. Measured on the 50-state loop
-#: with 4 inputs: best L 32 for 13 outputs, 16 for 41 and for 63 (outputs and states).
-CHUNK_FACTOR = 21.0
-CHUNK_LENGTH_RANGE = (4, 64)
-#: Below this many chunks their start states come from a plain loop, above it from two levels.
+#: :data:`CHUNK_LENGTH_RANGE`: the block-Toeplitz product costs about ``1.5 L m q`` flops per step,
+#: the chunk starts about ``4 n^2 / L`` and each of the ``2 sqrt(N / L)`` steps a few calls. Measured
+#: on the 50-state loop with 4 inputs over 1e5 steps: best L 16 to 24 for 13 outputs, 12 for 41 and
+#: for 63 (13 outputs and the states); shorter chunks lose 5 to 10 %.
+CHUNK_FACTOR = 5.0
+CHUNK_LENGTH_RANGE = (12, 64)
+#: The longest chunk a caller may ask for: the Toeplitz is ``L m x L q`` (27 MB at 256 samples,
+#: 4 inputs and 13 outputs), growing with ``L^2``.
+MAX_CHUNK_LENGTH = 256
+#: Below this many groups their start states come from a plain loop, above it from two levels.
 START_LOOP_BELOW = 128
 
 
@@ -158,6 +164,10 @@ def propagate(system: DiscreteSystem, inputs: np.ndarray, x0: np.ndarray | None 
         raise SimulationError(f"the system has {system.Gamma_0.shape[1]} inputs, the signal {m}")
     if N < 1:
         raise SimulationError("the time grid is empty")
+    if chunk_length is not None and not (isinstance(chunk_length, int | np.integer)
+                                         and 1 <= chunk_length <= MAX_CHUNK_LENGTH):
+        raise SimulationError(f"chunk length {chunk_length!r} must be a whole number of samples from 1 to "
+                              f"{MAX_CHUNK_LENGTH}")
     starts = np.zeros((S, n)) if x0 is None else np.array(np.broadcast_to(np.asarray(x0, float), (S, n)))
     rows, feed = [], []
     if return_states:
@@ -180,31 +190,15 @@ def propagate(system: DiscreteSystem, inputs: np.ndarray, x0: np.ndarray | None 
     return states, outputs
 
 
-def _lifted_outputs(Phi: np.ndarray, G0: np.ndarray, G1: np.ndarray, C: np.ndarray, D: np.ndarray,
-                    signals: np.ndarray, starts: np.ndarray, L: int) -> np.ndarray:
-    """Outputs ``(S, N, q)`` of ``x_(k+1) = Phi x_k + G0 w_k + G1 w_(k+1)``, ``y_k = C x_k + D w_k``
-    by lifting into chunks of ``L`` samples (module docstring).
-
-    A first-order hold is run in the shifted state ``xi_k = x_k - G1 w_k``, for which
-    ``xi_(k+1) = Phi xi_k + (Phi G1 + G0) w_k`` and ``y_k = C xi_k + (D + C G1) w_k``: the form of a
-    zero-order hold, one block-Toeplitz product fewer, the same outputs."""
-    if np.any(G1):
-        starts = starts - signals[:, 0] @ G1.T
-        G0, D = Phi @ G1 + G0, D + C @ G1
-    S, N, m = signals.shape
-    n, q = Phi.shape[0], C.shape[0]
-    L = max(1, min(L, N))
-    K = -(-N // L)
-    total = K * L
-    # One row per chunk: its start state (filled in below), then its inputs w_(c,0) .. w_(c,L-1).
-    work = np.zeros((S * K, n + L * m))
-    blocks = work.reshape(S, K, n + L * m)[:, :, n:].reshape(S, K, L, m)  # a view
-    full = N // L
-    blocks[:, :full] = signals[:, :full * L].reshape(S, full, L, m)
-    if full < K:
-        blocks[:, full, :N - full * L] = signals[:, full * L:]
-    now = work[:, n:]
-    # C Phi^j and Phi^k G0 by short recurrences (a q x n and an n x m product each), Phi^L by squaring.
+def _lifted_blocks(Phi: np.ndarray, G0: np.ndarray, C: np.ndarray, D: np.ndarray, L: int
+                   ) -> tuple[np.ndarray, np.ndarray]:
+    """The lifted matrices of ``x_(k+1) = Phi x_k + G0 w_k``, ``y_k = C x_k + D w_k`` for chunks of
+    ``L`` samples, as right factors of a chunk's row ``[s, w_0, ..., w_(L-1)]``: ``outputs``
+    ``(n + L m, L q)`` = ``[free; Toeplitz]`` gives the chunk's outputs ``y_0 .. y_(L-1)`` in time
+    order, ``advance`` ``(n + L m, n)`` = ``[(Phi^L)^T; (Phi^(L-1-i) G0)^T ...]`` the next chunk's
+    start."""
+    m, q = G0.shape[1], C.shape[0]
+    # C Phi^j and Phi^k G0 by short recurrences (a q x n and an n x m product each).
     output_powers = [C]
     for _ in range(L - 1):
         output_powers.append(output_powers[-1] @ Phi)
@@ -220,16 +214,62 @@ def _lifted_outputs(Phi: np.ndarray, G0: np.ndarray, G1: np.ndarray, C: np.ndarr
         stack[k + 2] = (output_powers[k] @ G0).T
     lag = np.arange(L)[np.newaxis, :] - np.arange(L)[:, np.newaxis]  # j - i
     toeplitz = stack[np.where(lag >= 0, lag + 1, 0)].transpose(0, 2, 1, 3).reshape(L * m, L * q)
-    # The rows of the start state's free response C Phi^j, then the block Toeplitz of the inputs.
-    lifted = np.vstack([np.concatenate([power.T for power in output_powers], axis=1), toeplitz])
-    from_rest = now @ np.vstack([input_powers[L - 1 - i].T for i in range(L)])
-    work[:, :n] = _start_states(np.linalg.matrix_power(Phi, L), from_rest.reshape(S, K, n), starts).reshape(S * K, n)
-    # Outputs = [starts, inputs] [free; Toeplitz]. The Toeplitz is block upper triangular: a chunk's
-    # first half of outputs needs only its first half of inputs, so two products skip the zero block.
-    outputs = np.empty((S * K, L * q))
+    outputs = np.vstack([np.concatenate([power.T for power in output_powers], axis=1), toeplitz])
+    advance = np.vstack([np.linalg.matrix_power(Phi, L).T] + [input_powers[L - 1 - i].T for i in range(L)])
+    return outputs, advance
+
+
+def _lifted_outputs(Phi: np.ndarray, G0: np.ndarray, G1: np.ndarray, C: np.ndarray, D: np.ndarray,
+                    signals: np.ndarray, starts: np.ndarray, L: int) -> np.ndarray:
+    """Outputs ``(S, N, q)`` of ``x_(k+1) = Phi x_k + G0 w_k + G1 w_(k+1)``, ``y_k = C x_k + D w_k``
+    by lifting into chunks of ``L`` samples (module docstring).
+
+    A first-order hold is run in the shifted state ``xi_k = x_k - G1 w_k``, for which
+    ``xi_(k+1) = Phi xi_k + (Phi G1 + G0) w_k`` and ``y_k = C xi_k + (D + C G1) w_k``: the form of a
+    zero-order hold, one block-Toeplitz product fewer, the same outputs.
+
+    Each signal's chunks are cut into ``H`` groups of ``G`` consecutive chunks (``G, H`` about
+    ``sqrt(K)``); a step advances every group of every signal by one chunk in one product. Three
+    passes: every group from rest to its end (``G`` steps); the group starts from those ends
+    (:func:`_start_states`, a recurrence in ``Phi^(G L)``); every group again from its start, each
+    step's product giving the chunk outputs and the next chunk starts. Products stay small enough
+    for the cache; the outputs are written once."""
+    if np.any(G1):
+        starts = starts - signals[:, 0] @ G1.T
+        G0, D = Phi @ G1 + G0, D + C @ G1
+    S, N, m = signals.shape
+    n, q = Phi.shape[0], C.shape[0]
+    L = max(1, min(L, N))
+    K = -(-N // L)
+    G = int(np.ceil(np.sqrt(K)))  # chunks per group: the steps of the first and last pass
+    H = -(-K // G)  # groups per signal
+    rows, total = S * H, G * H * L
+    padded = np.empty((S, total, m))
+    padded[:, :N] = signals
+    padded[:, N:] = 0.0
+    chunk_inputs = padded.reshape(rows, G, L * m)  # row s H + h, block i: chunk h G + i of signal s
+    lifted, advance = _lifted_blocks(Phi, G0, C, D, L)
+    # A chunk's first half of outputs needs only its start and first half of inputs (the Toeplitz
+    # is block upper triangular): one product for those, one for the rest and the next start.
     half = L // 2
-    np.matmul(work[:, :n + half * m], lifted[:n + half * m, :half * q], out=outputs[:, :half * q])
-    np.matmul(work, lifted[:, half * q:], out=outputs[:, half * q:])
+    first_half = np.ascontiguousarray(lifted[:n + half * m, :half * q])
+    rest = np.hstack([lifted[:, half * q:], advance])
+    work = np.zeros((rows, n + L * m))  # [chunk start, chunk inputs] of the step's chunks
+    for i in range(G):
+        work[:, n:] = chunk_inputs[:, i]
+        work[:, :n] = work @ advance
+    ends = work[:, :n].reshape(S, H, n)
+    group_starts = _start_states(np.linalg.matrix_power(advance[:n].T, G), ends, starts)
+    outputs = np.empty((rows, G, L * q))
+    after = np.empty((rows, (L - half) * q + n))
+    work[:, :n] = group_starts.reshape(rows, n)
+    for i in range(G):
+        work[:, n:] = chunk_inputs[:, i]
+        chunk_outputs = outputs[:, i]
+        np.matmul(work[:, :n + half * m], first_half, out=chunk_outputs[:, :half * q])
+        np.matmul(work, rest, out=after)
+        chunk_outputs[:, half * q:] = after[:, :-n]
+        work[:, :n] = after[:, -n:]
     return outputs.reshape(S, total, q)[:, :N]
 
 
