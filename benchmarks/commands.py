@@ -1,15 +1,20 @@
 """Benchmark: how long railcar's commands take, against the time Python needs to import numpy and
 scipy.linalg (what any numerical command pays before its own work).
 
-Each command runs as a new process, as a user runs it, with the environment as it is; the figure
-is the median of ``REPEATS`` wall-clock times; the reference is ``python -c "import numpy,
-scipy.linalg"`` measured the same way in the same run. ``railcar reproduce`` writes into a
-temporary folder. Run: ``python benchmarks/commands.py`` (about a minute). The last line reads
-``model_ratio=<n> design_ratio=<n> reproduce_ratio=<n>`` (goals: 2, 2.5 and 5).
+Each command runs as a new process, as a user runs it, with the environment as it is. The
+reference is ``python -c "import numpy, scipy.linalg"``. The speed of these shared machines changes
+by up to two times from one second to the next, so the reference and the commands run in turn,
+round after round (``REPEATS`` rounds), and each command's figure is the median over the rounds of
+its time divided by that round's reference. railcar's modules are compiled to bytecode first, as
+an installed package's are (an editable install under ``PYTHONDONTWRITEBYTECODE`` would compile
+them on every start). ``railcar reproduce`` writes into a temporary folder. Run:
+``python benchmarks/commands.py`` (about a minute). The last line reads ``model_ratio=<n>
+design_ratio=<n> reproduce_ratio=<n>`` (goals: 2, 2.5 and 5).
 """
 
 from __future__ import annotations
 
+import compileall
 import os
 import shutil
 import statistics
@@ -20,7 +25,7 @@ import time
 
 from machine import load_average
 
-REPEATS = 3
+REPEATS = 5
 
 
 def railcar_command() -> list[str]:
@@ -28,35 +33,47 @@ def railcar_command() -> list[str]:
     return [found] if found else [sys.executable, "-m", "railcar"]
 
 
-def median_time(commands: list[list[str]], cwd: str) -> float:
-    """The median wall-clock time of running each command once (one per repeat)."""
-    times = []
-    for command in commands:
-        start = time.perf_counter()
-        subprocess.run(command, cwd=cwd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
+def elapsed(command: list[str], cwd: str) -> float:
+    """The wall-clock time of running ``command`` once."""
+    start = time.perf_counter()
+    subprocess.run(command, cwd=cwd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    return time.perf_counter() - start
+
+
+def compile_railcar() -> str:
+    """Compile railcar's modules to bytecode where they have none (what ``pip install`` does)."""
+    import railcar
+
+    folder = os.path.dirname(railcar.__file__)
+    compileall.compile_dir(folder, quiet=1)
+    return folder
 
 
 def main() -> None:
     railcar = railcar_command()
     threads = os.environ.get("OPENBLAS_NUM_THREADS", "unset (the BLAS's default)")
+    package = compile_railcar()
     print(f"cores: {os.cpu_count()}, load average {load_average():.2f}, OPENBLAS_NUM_THREADS {threads}; "
-          f"median of {REPEATS} runs each")
+          f"{REPEATS} rounds, railcar's bytecode compiled in {package}")
+    reference_command = [sys.executable, "-c", "import numpy, scipy.linalg"]
     with tempfile.TemporaryDirectory() as folder:
-        reference = median_time([[sys.executable, "-c", "import numpy, scipy.linalg"]] * REPEATS, folder)
-        cases = {  # each reproduction writes a new folder
-            "model": [[*railcar, "model", "--json"]] * REPEATS,
-            "design": [[*railcar, "design", "--json"]] * REPEATS,
-            "reproduce": [[*railcar, "reproduce", "--out", os.path.join(folder, f"run{k}"), "--quiet"]
-                          for k in range(REPEATS)],
+        cases = {
+            "model": lambda k: [*railcar, "model", "--json"],
+            "design": lambda k: [*railcar, "design", "--json"],
+            "reproduce": lambda k: [*railcar, "reproduce", "--out", os.path.join(folder, f"run{k}"), "--quiet"],
         }
-        print(f"{'import numpy, scipy.linalg':28} {reference:7.3f} s")
+        references, times = [], {name: [] for name in cases}
+        for k in range(REPEATS):
+            references.append(elapsed(reference_command, folder))
+            for name, command in cases.items():
+                times[name].append(elapsed(command(k), folder))
+        print(f"{'import numpy, scipy.linalg':28} {statistics.median(references):7.3f} s (median)")
         ratios = {}
-        for name, commands in cases.items():
-            elapsed = median_time(commands, folder)
-            ratios[name] = elapsed / reference
-            print(f"railcar {name:20} {elapsed:7.3f} s  {ratios[name]:5.1f} x the import")
+        for name, values in times.items():
+            ratios[name] = statistics.median([value / reference for value, reference in zip(values, references,
+                                                                                              strict=True)])
+            print(f"railcar {name:20} {statistics.median(values):7.3f} s  {ratios[name]:5.2f} x the import "
+                  f"(median of the rounds' ratios)")
     print(" ".join(f"{name}_ratio={ratio:.2f}" for name, ratio in ratios.items()))
 
 

@@ -1,8 +1,12 @@
-"""Figures drawn in a forked process: the same bytes as drawn here, failures raised, nothing left behind."""
+"""Figures drawn in forked processes: the same bytes as drawn here, failures raised, nothing left behind,
+and a command that hands its figures over never imports matplotlib."""
 
 from __future__ import annotations
 
 import functools
+import multiprocessing
+import subprocess
+import sys
 import time
 
 import numpy as np
@@ -12,7 +16,7 @@ from matplotlib.figure import Figure
 from railcar.errors import ExportError
 from railcar.files import staged_folder
 from railcar.output import background
-from railcar.output.background import FigureJob, figures_drawn_in_background
+from railcar.output.background import FigureDrawer, FigureJob, NamedFigure, figures_drawn_in_background
 from railcar.output.figures import save_figure
 
 
@@ -56,26 +60,81 @@ def test_without_fork_the_figures_are_drawn_at_the_end_of_the_block(tmp_path, mo
     assert all(job.path.stat().st_size > 0 for job in jobs)
 
 
-@pytest.mark.skipif(not background.can_draw_in_background(), reason="needs fork and two cores")
-def test_a_figure_that_fails_in_the_drawing_process_is_an_error_and_nothing_lands(tmp_path):
+needs_fork = pytest.mark.skipif(not background.can_draw_in_background(), reason="needs fork and two cores")
+
+
+@needs_fork
+@pytest.mark.parametrize("position", [0, 1])  # the first drawing process's half, and the second's
+def test_a_figure_that_fails_in_a_drawing_process_is_an_error_and_nothing_lands(tmp_path, position):
     out = tmp_path / "out"
     out.mkdir()
     (out / "kept.txt").write_text("old")
-    with pytest.raises(ExportError, match=r"broken\.png.*this figure cannot be drawn"), \
+    with pytest.raises(ExportError, match=r"broken\.png: this figure cannot be drawn"), \
             staged_folder(out, "test") as staging:
-        jobs = [*_jobs(staging), FigureJob(staging / "broken.png", _failing_figure)]
+        jobs = _jobs(staging)
+        jobs.insert(position, FigureJob(staging / "broken.png", _failing_figure))
         with figures_drawn_in_background(jobs):
             (staging / "table.txt").write_text("written in this process")
     assert sorted(p.name for p in out.iterdir()) == ["kept.txt"]
 
 
-def test_an_error_in_the_block_stops_the_drawing_and_goes_on(tmp_path):
+@needs_fork
+def test_the_drawer_starts_before_its_figures_exist_and_ends_with_them(tmp_path):
+    """Entered before the figures are known (the process forks then); left without figures, or
+    after them, it leaves no process behind."""
+    with FigureDrawer():
+        assert len(multiprocessing.active_children()) == 1
+    assert multiprocessing.active_children() == []
+    with FigureDrawer() as drawer:
+        frequencies = (1.0, 2.0)  # computed after the fork
+        with drawer.drawing(_jobs(tmp_path, frequencies)):
+            pass
+        assert sorted(p.name for p in tmp_path.iterdir()) == ["sine0.png", "sine1.png"]
+    assert multiprocessing.active_children() == []
+    with FigureDrawer() as drawer, drawer.drawing([]), pytest.raises(RuntimeError, match="one set"), \
+            drawer.drawing([]):
+        pass
+
+
+def test_a_named_figure_is_the_figures_module_function_drawn_elsewhere(tmp_path, default_vehicle):
+    from railcar.output.figures import experiment_figure
+    from railcar.output.reproduction import EXPERIMENT_FIGURES
+    from railcar.studies import ExperimentConfig, run_paper_experiment
+
+    result = run_paper_experiment(default_vehicle, ExperimentConfig(duration=0.2))
+    _, *spec = EXPERIMENT_FIGURES[0]
+    save_figure(experiment_figure(result, *spec), tmp_path / "here.png", tight=False)
+    job = FigureJob(tmp_path / "there.png", NamedFigure("experiment_figure", (result, *spec)), tight=False)
+    with figures_drawn_in_background([job]):
+        pass
+    assert (tmp_path / "there.png").read_bytes() == (tmp_path / "here.png").read_bytes()
+
+
+@pytest.mark.parametrize("when", ["at once", "while drawing"])
+def test_an_error_in_the_block_stops_the_drawing_and_goes_on(tmp_path, when):
     jobs = _jobs(tmp_path, frequencies=tuple(range(1, 40)))
     with pytest.raises(RuntimeError, match="the block failed"), figures_drawn_in_background(jobs):
+        if when == "while drawing" and background.can_draw_in_background():
+            deadline = time.monotonic() + 60
+            while not any(p.suffix == ".png" for p in tmp_path.iterdir()) and time.monotonic() < deadline:
+                time.sleep(0.01)
         raise RuntimeError("the block failed")
     drawn = sorted(tmp_path.iterdir())
     time.sleep(0.5)  # ten figures' time
     after = sorted(tmp_path.iterdir())
-    assert drawn == after  # the drawing process is gone: nothing more appears
+    assert drawn == after  # both drawing processes are gone: nothing more appears
     assert len(drawn) < len(jobs)
     assert not [p for p in drawn if p.name.endswith(".part")]
+    assert multiprocessing.active_children() == []
+
+
+@needs_fork
+def test_a_reproduction_never_imports_matplotlib_in_the_command(tmp_path):
+    """The drawing processes import it; the command's own process does not (its figures are
+    drawn, the same as drawn here, by the processes it forked before the experiment ran)."""
+    code = ("import sys; from railcar.cli.app import main; "
+            f"status = main(['reproduce', '--duration', '0.5', '--out', {str(tmp_path / 'out')!r}, '--quiet']); "
+            "print(status, 'matplotlib' in sys.modules)")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert result.stdout.split()[-2:] == ["0", "False"], result.stderr
+    assert (tmp_path / "out" / "figure3.png").stat().st_size > 0

@@ -37,7 +37,7 @@ def test_reproduce_writes_complete_files(tmp_path, capsys):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("failing_figure", ["figure4.png", "figure5.png"])  # drawn here, and in the second process
+@pytest.mark.parametrize("failing_figure", ["figure4.png", "figure5.png"])  # by either drawing process
 def test_a_failed_reproduction_leaves_the_destination_untouched(tmp_path, default_vehicle, monkeypatch,
                                                                 failing_figure):
     result = run_paper_experiment(default_vehicle, ExperimentConfig(duration=1.0))
@@ -50,8 +50,8 @@ def test_a_failed_reproduction_leaves_the_destination_untouched(tmp_path, defaul
             raise OSError("disk full")
         figure.savefig(path)
 
-    monkeypatch.setattr("railcar.output.background.save_figure", failing_save)
-    with pytest.raises(OSError, match="disk full"):  # an ExportError from the second process
+    monkeypatch.setattr("railcar.output.figures.save_figure", failing_save)
+    with pytest.raises(OSError, match=f"{failing_figure}: disk full"):  # an ExportError from a drawing process
         write_reproduction(result, out)
     assert [p.name for p in out.iterdir()] == ["summary.json"]
     assert (out / "summary.json").read_text() == "old"

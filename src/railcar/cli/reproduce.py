@@ -34,6 +34,7 @@ def reproduce(out_dir: str, speed: float | None, seed: int | None, duration: flo
               as_json: bool) -> None:
     """The paper's experiment (Section 4): Figures 3 to 5, summary, time series and report."""
     from ..output import REPRODUCTION_FILES, write_reproduction
+    from ..output.background import FigureDrawer
 
     settings = {"speed_m_s": None if speed is None else km_h_to_m_s(speed), "seed": seed, "duration": duration,
                 "dt": dt, "band_hz": None if band is None else (band[0], band[1]),
@@ -42,10 +43,12 @@ def reproduce(out_dir: str, speed: float | None, seed: int | None, duration: flo
     vehicle = load_vehicle(vehicle_source)
     estimate = config.check_memory()
     steps = experiment_steps(config) + len(REPRODUCTION_FILES)
-    with Progress(steps, "reproduce", f"{len(config.runs)} runs of {config.samples} samples "
-                  f"({config.duration:g} s at {config.dt:g} s), about {format_bytes(estimate)} of memory") as progress:
+    description = (f"{len(config.runs)} runs of {config.samples} samples ({config.duration:g} s at "
+                   f"{config.dt:g} s), about {format_bytes(estimate)} of memory")
+    # The drawer forks now: its process imports matplotlib while the experiment runs.
+    with Progress(steps, "reproduce", description) as progress, FigureDrawer() as drawer:
         result = run_paper_experiment(vehicle, config, progress=progress)
-        written = write_reproduction(result, out_dir, progress)
+        written = write_reproduction(result, out_dir, progress, drawer)
     data = result.to_dict()
     if as_json:
         print_result(data, written)

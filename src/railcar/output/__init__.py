@@ -14,9 +14,9 @@ from ..lazy import lazy_names
 if TYPE_CHECKING:
     from .comparison import COMPARISON_FILES, comparison_markdown, write_comparison
     from .export import EXPORT_FORMATS, controller_to_dict, export_controller, export_plant, plant_to_dict
-    from .figures import EXPERIMENT_FIGURES, experiment_figure, save_figure, stability_figure
+    from .figures import experiment_figure, save_figure, stability_figure
     from .report import report_markdown
-    from .reproduction import REPRODUCTION_FILES, write_reproduction
+    from .reproduction import EXPERIMENT_FIGURES, REPRODUCTION_FILES, write_reproduction
     from .ride import RIDE_FILES, ride_markdown, write_ride
     from .tables import json_text, jsonable, timeseries_csv
 
@@ -24,10 +24,10 @@ _LOCATIONS = {
     "COMPARISON_FILES": "comparison", "comparison_markdown": "comparison", "write_comparison": "comparison",
     "EXPORT_FORMATS": "export", "controller_to_dict": "export", "export_controller": "export",
     "export_plant": "export", "plant_to_dict": "export",
-    "EXPERIMENT_FIGURES": "figures", "experiment_figure": "figures", "save_figure": "figures",
+    "experiment_figure": "figures", "save_figure": "figures",
     "stability_figure": "figures",
     "report_markdown": "report",
-    "REPRODUCTION_FILES": "reproduction", "write_reproduction": "reproduction",
+    "EXPERIMENT_FIGURES": "reproduction", "REPRODUCTION_FILES": "reproduction", "write_reproduction": "reproduction",
     "RIDE_FILES": "ride", "ride_markdown": "ride", "write_ride": "ride",
     "json_text": "tables", "jsonable": "tables", "timeseries_csv": "tables",
 }

@@ -1,10 +1,12 @@
-"""Figures drawn in a second process while the first writes the rest of a command's files.
+"""Figures drawn in other processes while this one computes and writes the rest of a command's files.
 
-Drawing a figure in matplotlib is pure Python and C++ under the interpreter lock (about 0.15 s for
-one of the experiment's figures): a thread gains nothing, but a forked process, which inherits the
-result and the imported matplotlib, draws on the other core at no start-up cost. Where fork is not
-available (or there is one core) the figures are drawn in this process, at the end of the block:
-the files are the same bytes either way.
+Importing matplotlib takes about 0.3 s and drawing one of the experiment's figures about 0.15 s,
+all under the interpreter lock: a thread gains nothing. A :class:`FigureDrawer` forks a process
+when a command starts; that process imports matplotlib while the command computes. When it is
+handed the figures it forks once more (the second process inherits matplotlib and the figures'
+data) and the two draw half each, on both cores, while the command writes its tables. The command
+itself never imports matplotlib. Where fork is not available (or there is one core) the figures
+are drawn in this process when they are waited for: the files are the same bytes either way.
 """
 
 from __future__ import annotations
@@ -15,101 +17,236 @@ import multiprocessing.connection
 import os
 import signal
 import sys
+import threading
 import warnings
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-
-from matplotlib.figure import Figure
+from types import TracebackType
+from typing import TYPE_CHECKING, Any
 
 from ..errors import ExportError
-from .figures import save_figure
 
-__all__ = ["FigureJob", "can_draw_in_background", "figures_drawn_in_background"]
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+__all__ = ["FigureDrawer", "FigureJob", "NamedFigure", "can_draw_in_background", "figures_drawn_in_background"]
 
 
 @dataclass(frozen=True)
 class FigureJob:
-    """One figure file: its path, the function that draws it, and whether to crop it to what is drawn."""
+    """One figure file: its path, the function that draws it (a module-level function, a
+    ``functools.partial`` of one or a :class:`NamedFigure`, so that it can be sent to another
+    process), and whether to crop it to what is drawn."""
 
     path: Path
     draw: Callable[[], Figure]
     tight: bool = True
 
     def save(self) -> None:
+        from .figures import save_figure
+
         save_figure(self.draw(), self.path, tight=self.tight)
 
 
+@dataclass(frozen=True)
+class NamedFigure:
+    """A drawing function of :mod:`railcar.output.figures`, by name, and its arguments: a figure
+    described (and sent to another process) without importing matplotlib here."""
+
+    function: str
+    args: tuple[Any, ...]
+
+    def __call__(self) -> Figure:
+        from . import figures
+
+        return getattr(figures, self.function)(*self.args)
+
+
 def can_draw_in_background() -> bool:
-    """True where a forked process can draw beside this one: Linux (fork is safe for a process that
+    """True where forked processes can draw beside this one: Linux (fork is safe for a process that
     only draws and writes files) with more than one core."""
     return (sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods()
             and (os.cpu_count() or 1) > 1)
 
 
-#: Signals the command turns into a clean stop; the drawing process leaves them to its parent.
+#: Signals the command turns into a clean stop; the drawing processes leave them to the command.
 _STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
-def _draw(jobs: Sequence[FigureJob], report: multiprocessing.connection.Connection) -> None:
-    # Ctrl-C reaches the whole process group: the parent stops this process when it stops itself.
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOP_SIGNALS)
-    try:
-        for job in jobs:
-            job.save()
-    except BaseException as error:  # the parent raises it; the child only reports
-        report.send(str(error) or type(error).__name__)
-        raise SystemExit(1) from None
-    report.send(None)
-
-
 @contextlib.contextmanager
-def figures_drawn_in_background(jobs: Sequence[FigureJob],
-                                progress: Callable[[int], object] | None = None) -> Iterator[None]:
-    """Draw ``jobs`` in a forked process while the block runs, and wait for them when it ends, with
-    ``progress(1)`` per figure; a figure that fails is an :class:`~railcar.errors.ExportError` (with
-    its message) when the block ends. If the block raises, the drawing process is stopped and waited
-    for before the error goes on, so nothing writes into the block's folder after it."""
-    if not jobs:
-        yield
-        return
-    if not can_draw_in_background():
-        yield
-        for job in jobs:
-            job.save()
-            if progress is not None:
-                progress(1)
-        return
-    context = multiprocessing.get_context("fork")
-    receive, send = context.Pipe(duplex=False)
-    worker = context.Process(target=_draw, args=(jobs, send), daemon=True)
-    # Blocked across the fork, so that neither process runs the other's handler for a stop
-    # that arrives in between; one arriving now is delivered to this process right after.
+def _signals_blocked() -> Iterator[None]:
+    """Stop signals held back across a fork, so that neither process runs the other's handler for
+    one that arrives in between; one arriving now is delivered right after."""
     signal.pthread_sigmask(signal.SIG_BLOCK, _STOP_SIGNALS)
     try:
         with warnings.catch_warnings():
             # Python 3.12 warns on every fork of a process with threads (the BLAS's own): the child
             # only draws and writes files, and needs no lock another thread could hold.
             warnings.filterwarnings("ignore", message=r".*multi-threaded.*fork", category=DeprecationWarning)
-            worker.start()
+            yield
     finally:
         signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOP_SIGNALS)
-    send.close()
+
+
+def _save_all(jobs: Sequence[FigureJob]) -> str | None:
+    """Draw and save ``jobs`` in turn: None, or the message of the first that failed."""
+    for job in jobs:
+        try:
+            job.save()
+        except Exception as error:
+            return f"{job.path.name}: {str(error) or type(error).__name__}"
+    return None
+
+
+def _draw_half(jobs: Sequence[FigureJob], report: multiprocessing.connection.Connection) -> None:
+    """The second drawing process: its half of the figures, then its word, then gone."""
     try:
-        yield
-    except BaseException:
-        worker.terminate()
-        worker.join()
-        raise
+        report.send(_save_all(jobs))
     finally:
-        if worker.is_alive() or worker.exitcode is None:
-            worker.join()
-    failure = receive.recv() if receive.poll() else "the drawing process ended without a word"
-    receive.close()
-    if failure is not None or worker.exitcode != 0:
-        names = ", ".join(job.path.name for job in jobs)
-        raise ExportError(f"drawing the figures {names} failed: {failure or f'exit code {worker.exitcode}'}")
-    if progress is not None:
-        progress(len(jobs))
+        os._exit(0)
+
+
+def _serve(requests: multiprocessing.connection.Connection) -> None:
+    """The drawing process: import matplotlib, wait for the figures, draw half of them here and
+    half in a process forked now, and report (None, or what failed)."""
+    second: list[int] = []
+
+    def stop(signal_number: int, frame: object) -> None:  # stopped by the command: so is the second
+        for pid in second:
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(pid, signal.SIGKILL)
+        os._exit(1)
+
+    # Ctrl-C reaches the whole process group: the command stops these processes when it stops.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, stop)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOP_SIGNALS)
+    try:
+        from . import figures  # noqa: F401 (matplotlib, imported while the command computes)
+
+        jobs = requests.recv()
+        if not jobs:
+            return
+        receive, send = multiprocessing.Pipe(duplex=False)
+        with _signals_blocked():
+            pid = os.fork()
+            if pid == 0:
+                signal.signal(signal.SIGTERM, signal.SIG_DFL)
+                signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOP_SIGNALS)
+                _draw_half(jobs[1::2], send)
+            second.append(pid)
+        send.close()
+        failure = _save_all(jobs[::2])
+        other = receive.recv() if receive.poll(None) else None
+        _, status = os.waitpid(pid, 0)
+        if other is None and status != 0:
+            other = f"the second drawing process ended with status {status}"
+        requests.send(failure or other)
+    except BaseException as error:  # the command raises it; these processes only report
+        with contextlib.suppress(OSError):
+            requests.send(str(error) or type(error).__name__)
+        raise SystemExit(1) from None
+
+
+class FigureDrawer:
+    """Draw a command's figures in two other processes, started before the figures' data exist.
+
+    Used as a context manager around the command's work: on entry a drawing process is forked (it
+    imports matplotlib meanwhile); :meth:`drawing` hands it the figures, once, around the block
+    that writes the rest of the files, and waits for them when that block ends, with
+    ``progress(1)`` per figure; a figure that failed is an :class:`~railcar.errors.ExportError`
+    with its message. If either block raises, the drawing processes are stopped and waited for
+    before the error goes on, so that nothing writes into the block's folders after it. Without
+    fork the figures are drawn here, in turn, when the :meth:`drawing` block ends.
+    """
+
+    def __init__(self) -> None:
+        self._process: multiprocessing.process.BaseProcess | None = None
+        self._requests: multiprocessing.connection.Connection | None = None
+        self._handed = False
+
+    def __enter__(self) -> FigureDrawer:
+        if can_draw_in_background():
+            context = multiprocessing.get_context("fork")
+            self._requests, theirs = context.Pipe()
+            self._process = context.Process(target=_serve, args=(theirs,), daemon=True)
+            with _signals_blocked():
+                self._process.start()
+            theirs.close()
+        return self
+
+    @contextlib.contextmanager
+    def drawing(self, jobs: Sequence[FigureJob], progress: Callable[[int], object] | None = None
+                ) -> Iterator[None]:
+        """Draw ``jobs`` while the block runs (see the class)."""
+        if self._handed:
+            raise RuntimeError("a FigureDrawer draws one set of figures")
+        self._handed = True
+        jobs = list(jobs)
+        if self._process is None:
+            yield
+            for job in jobs:
+                job.save()
+                if progress is not None:
+                    progress(1)
+            return
+        # Sent from a thread: the drawing process may still be importing matplotlib, and a pipe
+        # holds 64 kB where the figures' data are megabytes.
+        sender = threading.Thread(target=self._send, args=(jobs,), daemon=True)
+        sender.start()
+        try:
+            yield
+        except BaseException:
+            self.stop()
+            raise
+        sender.join()
+        failure = self._finish(bool(jobs))
+        if failure is not None:
+            names = ", ".join(job.path.name for job in jobs)
+            raise ExportError(f"drawing the figures {names} failed: {failure}")
+        if progress is not None and jobs:
+            progress(len(jobs))
+
+    def _send(self, jobs: list[FigureJob]) -> None:
+        with contextlib.suppress(OSError):  # the process was stopped: the command is failing anyway
+            self._requests.send(jobs)
+
+    def _finish(self, expect_word: bool) -> str | None:
+        """Wait for the drawing process to end: None, or what went wrong."""
+        failure = None
+        if expect_word:
+            try:
+                failure = self._requests.recv()
+            except EOFError:
+                failure = "the drawing process ended without a word"
+        self._process.join()
+        code, self._process = self._process.exitcode, None
+        self._requests.close()
+        return failure if failure is not None or code == 0 else f"exit code {code}"
+
+    def stop(self) -> None:
+        """Stop the drawing processes (if running) and wait for them."""
+        if self._process is not None:
+            self._process.terminate()
+            self._process.join()
+            self._process = None
+            self._requests.close()
+
+    def __exit__(self, error_type: type[BaseException] | None, error: BaseException | None,
+                 traceback: TracebackType | None) -> None:
+        if self._process is None:
+            return
+        if error is not None:
+            self.stop()
+            return
+        self._send([])  # never handed any figures: nothing to draw
+        self._finish(False)
+
+
+@contextlib.contextmanager
+def figures_drawn_in_background(jobs: Sequence[FigureJob],
+                                progress: Callable[[int], object] | None = None) -> Iterator[None]:
+    """Draw ``jobs`` in other processes while the block runs (a :class:`FigureDrawer` started now)."""
+    with FigureDrawer() as drawer, drawer.drawing(jobs, progress):
+        yield

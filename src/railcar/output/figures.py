@@ -24,7 +24,6 @@ from ..studies import ComparisonResult, ExperimentResult
 from ..units import m_s_to_kmh
 
 __all__ = [
-    "EXPERIMENT_FIGURES",
     "FIGURE_FORMATS",
     "comparison_bode_figure",
     "comparison_time_figure",
@@ -43,20 +42,6 @@ FIGURE_DPI = 150
 #: zlib level of PNG files: 1 encodes a figure in a fifth less time than the default 6, for files
 #: a fifth larger (the pixels are the same).
 PNG_COMPRESS_LEVEL = 1
-
-#: file name, signal, scale to the display unit, axis label with unit, title
-EXPERIMENT_FIGURES = (
-    ("figure3.png", "y_1", 1e3, "lateral displacement y_1 [mm]",
-     "Figure 3: front wheelset lateral displacement (front bogie)"),
-    ("figure4.png", "car_lateral_acceleration", 1.0, "lateral acceleration [m/s$^2$]",
-     "Figure 4: car body lateral acceleration (centre of gravity)"),
-    ("figure5.png", "u_1", 1e-3, "control force u_1 [kN]",
-     "Figure 5: control force on the front wheelset (front bogie)"),
-    ("figure_car_yaw.png", "car_yaw_acceleration", 1.0, "yaw acceleration [rad/s$^2$]",
-     "Car body yaw acceleration"),
-    ("figure_car_roll.png", "car_roll_acceleration", 1.0, "roll acceleration [rad/s$^2$]",
-     "Car body roll acceleration"),
-)
 
 #: Fixed margins of the experiment's figures (fractions of the figure): they fit its labels, and
 #: cost nothing, where a tight layout costs a third of the figure's drawing time.

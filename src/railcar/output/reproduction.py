@@ -8,19 +8,32 @@ as it was.
 
 from __future__ import annotations
 
-import functools
+import contextlib
 import os
 from collections.abc import Callable
 from pathlib import Path
 
 from ..files import staged_folder, write_text
 from ..studies import ExperimentResult
-from .background import FigureJob, figures_drawn_in_background
-from .figures import EXPERIMENT_FIGURES, experiment_figure
+from .background import FigureDrawer, FigureJob, NamedFigure
 from .report import report_markdown
 from .tables import json_text, timeseries_csv
 
-__all__ = ["REPRODUCTION_FILES", "write_reproduction"]
+__all__ = ["EXPERIMENT_FIGURES", "REPRODUCTION_FILES", "write_reproduction"]
+
+#: file name, signal, scale to the display unit, axis label with unit, title
+EXPERIMENT_FIGURES = (
+    ("figure3.png", "y_1", 1e3, "lateral displacement y_1 [mm]",
+     "Figure 3: front wheelset lateral displacement (front bogie)"),
+    ("figure4.png", "car_lateral_acceleration", 1.0, "lateral acceleration [m/s$^2$]",
+     "Figure 4: car body lateral acceleration (centre of gravity)"),
+    ("figure5.png", "u_1", 1e-3, "control force u_1 [kN]",
+     "Figure 5: control force on the front wheelset (front bogie)"),
+    ("figure_car_yaw.png", "car_yaw_acceleration", 1.0, "yaw acceleration [rad/s$^2$]",
+     "Car body yaw acceleration"),
+    ("figure_car_roll.png", "car_roll_acceleration", 1.0, "roll acceleration [rad/s$^2$]",
+     "Car body roll acceleration"),
+)
 
 #: Every file :func:`write_reproduction` writes.
 REPRODUCTION_FILES = tuple(sorted([f[0] for f in EXPERIMENT_FIGURES] + ["report.md", "summary.json",
@@ -28,26 +41,27 @@ REPRODUCTION_FILES = tuple(sorted([f[0] for f in EXPERIMENT_FIGURES] + ["report.
 
 
 def write_reproduction(result: ExperimentResult, out_dir: str | os.PathLike[str],
-                       progress: Callable[[int], object] | None = None) -> list[Path]:
+                       progress: Callable[[int], object] | None = None,
+                       drawer: FigureDrawer | None = None) -> list[Path]:
     """Write figures, ``summary.json``, ``timeseries.csv`` and ``report.md`` to ``out_dir``, all or none;
-    ``progress(1)`` after each file."""
+    ``progress(1)`` after each file. The figures are drawn by ``drawer`` (started before the result
+    was computed, so that matplotlib was imported beside the computation), or by one started now."""
     def advance() -> None:
         if progress is not None:
             progress(1)
 
-    with staged_folder(out_dir, "railcar-reproduce") as staging:
-        jobs = [FigureJob(staging / name, functools.partial(experiment_figure, result, signal, scale, label, title),
+    with contextlib.ExitStack() as stack:
+        if drawer is None:
+            drawer = stack.enter_context(FigureDrawer())
+        staging = stack.enter_context(staged_folder(out_dir, "railcar-reproduce"))
+        jobs = [FigureJob(staging / name, NamedFigure("experiment_figure", (result, signal, scale, label, title)),
                           tight=False) for name, signal, scale, label, title in EXPERIMENT_FIGURES]
         captions = {name: title for name, _, _, _, title in EXPERIMENT_FIGURES}
-        # a second process draws the odd-numbered figures while this one writes the tables and the rest
-        with figures_drawn_in_background(jobs[::2], progress):
+        with drawer.drawing(jobs, progress):  # other processes draw the figures meanwhile
             write_text(staging / "summary.json", json_text(result.to_dict()))
             advance()
             write_text(staging / "timeseries.csv", timeseries_csv(result))
             advance()
             write_text(staging / "report.md", report_markdown(result, captions))
             advance()
-            for job in jobs[1::2]:
-                job.save()
-                advance()
     return staging.written
