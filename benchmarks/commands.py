@@ -3,9 +3,9 @@ scipy.linalg (what any numerical command pays before its own work).
 
 Each command runs as a new process, as a user runs it, with the environment as it is. The
 reference is ``python -c "import numpy, scipy.linalg"``. The speed of these shared machines changes
-by up to two times from one second to the next, so the reference and the commands run in turn,
-round after round (``REPEATS`` rounds), and each command's figure is the median over the rounds of
-its time divided by that round's reference. railcar's modules are compiled to bytecode first, as
+by up to two times from one second to the next, so each command runs right after a run of the
+reference, round after round (``REPEATS`` rounds), and its figure is the median over the rounds of
+its time divided by the reference's just before. railcar's modules are compiled to bytecode first, as
 an installed package's are (an editable install under ``PYTHONDONTWRITEBYTECODE`` would compile
 them on every start). ``railcar reproduce`` writes into a temporary folder. Run:
 ``python benchmarks/commands.py`` (about a minute). The last line reads ``model_ratio=<n>
@@ -62,15 +62,17 @@ def main() -> None:
             "design": lambda k: [*railcar, "design", "--json"],
             "reproduce": lambda k: [*railcar, "reproduce", "--out", os.path.join(folder, f"run{k}"), "--quiet"],
         }
-        references, times = [], {name: [] for name in cases}
+        references, times = {name: [] for name in cases}, {name: [] for name in cases}
         for k in range(REPEATS):
-            references.append(elapsed(reference_command, folder))
-            for name, command in cases.items():
+            for name, command in cases.items():  # each command right after its own reference
+                references[name].append(elapsed(reference_command, folder))
                 times[name].append(elapsed(command(k), folder))
-        print(f"{'import numpy, scipy.linalg':28} {statistics.median(references):7.3f} s (median)")
+        every_reference = [value for values in references.values() for value in values]
+        print(f"{'import numpy, scipy.linalg':28} {statistics.median(every_reference):7.3f} s (median; "
+              f"{min(every_reference):.3f} to {max(every_reference):.3f})")
         ratios = {}
         for name, values in times.items():
-            ratios[name] = statistics.median([value / reference for value, reference in zip(values, references,
+            ratios[name] = statistics.median([value / reference for value, reference in zip(values, references[name],
                                                                                               strict=True)])
             print(f"railcar {name:20} {statistics.median(values):7.3f} s  {ratios[name]:5.2f} x the import "
                   f"(median of the rounds' ratios)")

@@ -1,12 +1,13 @@
 """Figures drawn in other processes while this one computes and writes the rest of a command's files.
 
-Importing matplotlib takes about 0.3 s and drawing one of the experiment's figures about 0.15 s,
+Importing matplotlib takes about 0.3 s and drawing one of the experiment's figures about 0.2 s,
 all under the interpreter lock: a thread gains nothing. A :class:`FigureDrawer` forks a process
 when a command starts; that process imports matplotlib while the command computes. When it is
 handed the figures it forks once more (the second process inherits matplotlib and the figures'
-data) and the two draw half each, on both cores, while the command writes its tables. The command
-itself never imports matplotlib. Where fork is not available (or there is one core) the figures
-are drawn in this process when they are waited for: the files are the same bytes either way.
+data) and the two draw them on both cores, each taking the next figure when it is free (so list
+the slowest first), while the command writes its tables. The command itself never imports
+matplotlib. Where fork is not available (or there is one core) the figures are drawn in this
+process when they are waited for: the files are the same bytes either way.
 """
 
 from __future__ import annotations
@@ -89,27 +90,35 @@ def _signals_blocked() -> Iterator[None]:
         signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOP_SIGNALS)
 
 
-def _save_all(jobs: Sequence[FigureJob]) -> str | None:
-    """Draw and save ``jobs`` in turn: None, or the message of the first that failed."""
-    for job in jobs:
+def _save_taken(jobs: Sequence[FigureJob], taken: Any) -> str | None:
+    """Draw and save the next of ``jobs`` not yet taken (``taken``: a shared counter), until none
+    is left: None, or the message of the first that failed (which also stops the other process)."""
+    while True:
+        with taken.get_lock():
+            index = taken.value
+            taken.value += 1
+        if index >= len(jobs):
+            return None
         try:
-            job.save()
+            jobs[index].save()
         except Exception as error:
-            return f"{job.path.name}: {str(error) or type(error).__name__}"
-    return None
+            with taken.get_lock():
+                taken.value = len(jobs)
+            return f"{jobs[index].path.name}: {str(error) or type(error).__name__}"
 
 
-def _draw_half(jobs: Sequence[FigureJob], report: multiprocessing.connection.Connection) -> None:
-    """The second drawing process: its half of the figures, then its word, then gone."""
+def _draw_second(jobs: Sequence[FigureJob], taken: Any, report: multiprocessing.connection.Connection) -> None:
+    """The second drawing process: figures until none is left, then its word, then gone."""
     try:
-        report.send(_save_all(jobs))
+        report.send(_save_taken(jobs, taken))
     finally:
         os._exit(0)
 
 
 def _serve(requests: multiprocessing.connection.Connection) -> None:
-    """The drawing process: import matplotlib, wait for the figures, draw half of them here and
-    half in a process forked now, and report (None, or what failed)."""
+    """The drawing process: import matplotlib, wait for the figures, fork a second process, and
+    draw them in both, each taking the next one left when it is free; report (None, or what
+    failed)."""
     second: list[int] = []
 
     def stop(signal_number: int, frame: object) -> None:  # stopped by the command: so is the second
@@ -128,16 +137,17 @@ def _serve(requests: multiprocessing.connection.Connection) -> None:
         jobs = requests.recv()
         if not jobs:
             return
+        taken = multiprocessing.Value("i", 0)  # shared memory: the fork below shares it
         receive, send = multiprocessing.Pipe(duplex=False)
         with _signals_blocked():
             pid = os.fork()
             if pid == 0:
                 signal.signal(signal.SIGTERM, signal.SIG_DFL)
                 signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOP_SIGNALS)
-                _draw_half(jobs[1::2], send)
+                _draw_second(jobs, taken, send)
             second.append(pid)
         send.close()
-        failure = _save_all(jobs[::2])
+        failure = _save_taken(jobs, taken)
         other = receive.recv() if receive.poll(None) else None
         _, status = os.waitpid(pid, 0)
         if other is None and status != 0:

@@ -54,8 +54,10 @@ def write_reproduction(result: ExperimentResult, out_dir: str | os.PathLike[str]
         if drawer is None:
             drawer = stack.enter_context(FigureDrawer())
         staging = stack.enter_context(staged_folder(out_dir, "railcar-reproduce"))
+        # the control-force figures (which also draw the disturbance) take longest: handed over first
+        specs = sorted(EXPERIMENT_FIGURES, key=lambda spec: not spec[1].startswith("u_"))
         jobs = [FigureJob(staging / name, NamedFigure("experiment_figure", (result, signal, scale, label, title)),
-                          tight=False) for name, signal, scale, label, title in EXPERIMENT_FIGURES]
+                          tight=False) for name, signal, scale, label, title in specs]
         captions = {name: title for name, _, _, _, title in EXPERIMENT_FIGURES}
         with drawer.drawing(jobs, progress):  # other processes draw the figures meanwhile
             write_text(staging / "summary.json", json_text(result.to_dict()))
