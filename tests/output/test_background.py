@@ -96,6 +96,31 @@ def test_the_drawer_starts_before_its_figures_exist_and_ends_with_them(tmp_path)
         pass
 
 
+@needs_fork
+def test_the_objects_frozen_for_the_fork_are_given_back_to_the_collector(tmp_path):
+    """The drawer freezes the objects that exist when it forks (no pages copied by collections)
+    and unfreezes them when the drawing ends, or stops; what another caller froze stays frozen."""
+    import gc
+
+    assert gc.get_freeze_count() == 0
+    with FigureDrawer() as drawer:
+        assert gc.get_freeze_count() > 0
+        with drawer.drawing(_jobs(tmp_path, (1.0,))):
+            pass
+    assert gc.get_freeze_count() == 0
+    with pytest.raises(RuntimeError), FigureDrawer():
+        raise RuntimeError("stopped")
+    assert gc.get_freeze_count() == 0
+    gc.freeze()
+    try:
+        before = gc.get_freeze_count()
+        with FigureDrawer():
+            pass
+        assert gc.get_freeze_count() >= before
+    finally:
+        gc.unfreeze()
+
+
 def test_a_named_figure_is_the_figures_module_function_drawn_elsewhere(tmp_path, default_vehicle):
     from railcar.output.figures import experiment_figure
     from railcar.output.reproduction import EXPERIMENT_FIGURES

@@ -13,6 +13,7 @@ process when they are waited for: the files are the same bytes either way.
 from __future__ import annotations
 
 import contextlib
+import gc
 import multiprocessing
 import multiprocessing.connection
 import os
@@ -139,6 +140,7 @@ def _serve(requests: multiprocessing.connection.Connection) -> None:
             return
         taken = multiprocessing.Value("i", 0)  # shared memory: the fork below shares it
         receive, send = multiprocessing.Pipe(duplex=False)
+        gc.freeze()  # as in FigureDrawer.__enter__: no pages copied between the two
         with _signals_blocked():
             pid = os.fork()
             if pid == 0:
@@ -175,12 +177,23 @@ class FigureDrawer:
         self._process: multiprocessing.process.BaseProcess | None = None
         self._requests: multiprocessing.connection.Connection | None = None
         self._handed = False
+        self._froze = False
+
+    def _unfreeze(self) -> None:
+        if self._froze:  # (objects another caller froze stay frozen)
+            gc.unfreeze()
+            self._froze = False
 
     def __enter__(self) -> FigureDrawer:
         if can_draw_in_background():
             context = multiprocessing.get_context("fork")
             self._requests, theirs = context.Pipe()
             self._process = context.Process(target=_serve, args=(theirs,), daemon=True)
+            # Objects that exist now are left out of the garbage collector's passes until the drawing
+            # ends: a pass touches every object it follows, and each page it touches is then copied
+            # between this process and the forked ones (measured: 1.97 s -> 1.64 s a reproduction).
+            self._froze = gc.get_freeze_count() == 0
+            gc.freeze()
             with _signals_blocked():
                 self._process.start()
             theirs.close()
@@ -233,6 +246,7 @@ class FigureDrawer:
         self._process.join()
         code, self._process = self._process.exitcode, None
         self._requests.close()
+        self._unfreeze()
         return failure if failure is not None or code == 0 else f"exit code {code}"
 
     def stop(self) -> None:
@@ -242,6 +256,7 @@ class FigureDrawer:
             self._process.join()
             self._process = None
             self._requests.close()
+            self._unfreeze()
 
     def __exit__(self, error_type: type[BaseException] | None, error: BaseException | None,
                  traceback: TracebackType | None) -> None:
