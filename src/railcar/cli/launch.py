@@ -15,6 +15,9 @@ __all__ = ["EARLY_SIGNALS", "main"]
 
 #: Signals that arrived before the command line was ready, in order.
 EARLY_SIGNALS: list[int] = []
+#: Commands that draw figures: their drawing process is started before the long imports
+#: (:func:`railcar.output.background.start_drawer_early`).
+DRAWING_COMMANDS = ("reproduce",)
 
 
 def _record(signal_number: int, frame: object) -> None:
@@ -25,9 +28,21 @@ def main(argv: list[str] | None = None) -> int:
     """Record the signals, import the command line, run it."""
     for number in (signal.SIGINT, signal.SIGTERM):
         signal.signal(number, _record)
-    from .app import main as run
+    args = sys.argv[1:] if argv is None else list(argv)
+    drawing = bool(args) and args[0] in DRAWING_COMMANDS and not {"-h", "--help"} & set(args)
+    if drawing:
+        from ..output.background import start_drawer_early
 
-    return run(argv)
+        start_drawer_early()
+    try:
+        from .app import main as run
+
+        return run(args)
+    finally:
+        if drawing:
+            from ..output.background import stop_early_drawer
+
+            stop_early_drawer()
 
 
 if __name__ == "__main__":

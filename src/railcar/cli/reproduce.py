@@ -34,7 +34,7 @@ def reproduce(out_dir: str, speed: float | None, seed: int | None, duration: flo
               as_json: bool) -> None:
     """The paper's experiment (Section 4): Figures 3 to 5, summary, time series and report."""
     from ..output import REPRODUCTION_FILES, write_reproduction
-    from ..output.background import FigureDrawer
+    from ..output.background import early_drawer
 
     settings = {"speed_m_s": None if speed is None else km_h_to_m_s(speed), "seed": seed, "duration": duration,
                 "dt": dt, "band_hz": None if band is None else (band[0], band[1]),
@@ -45,8 +45,8 @@ def reproduce(out_dir: str, speed: float | None, seed: int | None, duration: flo
     steps = experiment_steps(config) + len(REPRODUCTION_FILES)
     description = (f"{len(config.runs)} runs of {config.samples} samples ({config.duration:g} s at "
                    f"{config.dt:g} s), about {format_bytes(estimate)} of memory")
-    # The drawer forks now: its process imports matplotlib while the experiment runs.
-    with Progress(steps, "reproduce", description) as progress, FigureDrawer() as drawer:
+    # The drawing process (started as the program started, or now) imports matplotlib meanwhile.
+    with Progress(steps, "reproduce", description) as progress, early_drawer() as drawer:
         result = run_paper_experiment(vehicle, config, progress=progress)
         written = write_reproduction(result, out_dir, progress, drawer)
     data = result.to_dict()

@@ -32,7 +32,8 @@ from ..errors import ExportError
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-__all__ = ["FigureDrawer", "FigureJob", "NamedFigure", "can_draw_in_background", "figures_drawn_in_background"]
+__all__ = ["FigureDrawer", "FigureJob", "NamedFigure", "can_draw_in_background", "early_drawer",
+           "figures_drawn_in_background", "start_drawer_early", "stop_early_drawer"]
 
 
 @dataclass(frozen=True)
@@ -178,6 +179,7 @@ class FigureDrawer:
         self._requests: multiprocessing.connection.Connection | None = None
         self._handed = False
         self._froze = False
+        self._started = False
 
     def _unfreeze(self) -> None:
         if self._froze:  # (objects another caller froze stay frozen)
@@ -185,6 +187,9 @@ class FigureDrawer:
             self._froze = False
 
     def __enter__(self) -> FigureDrawer:
+        if self._started:  # (started early: see start_drawer_early)
+            return self
+        self._started = True
         if can_draw_in_background():
             context = multiprocessing.get_context("fork")
             self._requests, theirs = context.Pipe()
@@ -267,6 +272,30 @@ class FigureDrawer:
             return
         self._send([])  # never handed any figures: nothing to draw
         self._finish(False)
+
+
+#: The drawer :func:`start_drawer_early` started, until :func:`early_drawer` takes it.
+_EARLY: list[FigureDrawer] = []
+
+
+def start_drawer_early() -> None:
+    """Start a :class:`FigureDrawer` now, as a program that will draw figures starts, before it
+    imports numpy, scipy and the model: its process then imports matplotlib beside those imports
+    instead of after them (it needs none of them: the figures' data come as plain arrays,
+    :mod:`railcar.output.traces`). The command takes it with :func:`early_drawer`."""
+    if not _EARLY:
+        _EARLY.append(FigureDrawer().__enter__())
+
+
+def early_drawer() -> FigureDrawer:
+    """The drawer :func:`start_drawer_early` started (once), or a new one."""
+    return _EARLY.pop() if _EARLY else FigureDrawer()
+
+
+def stop_early_drawer() -> None:
+    """Stop the early drawer if no command took it (the program failed before its figures)."""
+    while _EARLY:
+        _EARLY.pop().stop()
 
 
 @contextlib.contextmanager

@@ -12,16 +12,20 @@ import io
 import os
 from collections.abc import Callable, Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from matplotlib.figure import Figure
 
-from ..dynamics import StabilityAnalysis
 from ..errors import ExportError
-from ..files import StagedFolder, write_bytes
-from ..studies import ComparisonResult, ExperimentResult
+from ..files import write_bytes
 from ..units import m_s_to_kmh
+from .traces import ExperimentTraces, experiment_traces, run_label
+
+if TYPE_CHECKING:  # (not imported here: a drawing process draws without the model, output.background)
+    from ..dynamics import StabilityAnalysis
+    from ..files import StagedFolder
+    from ..studies import ComparisonResult, ExperimentResult
 
 __all__ = [
     "FIGURE_FORMATS",
@@ -120,48 +124,43 @@ def stability_figure(analysis: StabilityAnalysis, title: str | None = None) -> F
 
 
 # --------------------------------------------------------------------------- the experiment
-def run_label(result: ExperimentResult, run: str) -> str:
-    """``<run> (<method>, <layout> sensors)``."""
-    controller = result.controllers[run]
-    return f"{run.replace('_', ' ')} ({controller.name}, {controller.sensor_layout} sensors)"
-
-
-def run_style(result: ExperimentResult, run: str) -> dict[str, object]:
+def run_style(traces: ExperimentTraces, run: str) -> dict[str, object]:
     """Line style of a run: the reference run thin and grey, the others in colour, alternately dashed."""
-    if run == result.config.reference_run:
-        return {"color": "0.6", "lw": 0.8, "ls": "-", "label": run_label(result, run)}
-    index = [r for r in result.run_names if r != result.config.reference_run].index(run)
+    if run == traces.reference_run:
+        return {"color": "0.6", "lw": 0.8, "ls": "-", "label": traces.run_labels[run]}
+    index = [r for r in traces.run_names if r != traces.reference_run].index(run)
     return {"color": _COLOURS[index % len(_COLOURS)], "lw": 1.2, "ls": "-" if index % 2 == 0 else "--",
-            "label": run_label(result, run)}
+            "label": traces.run_labels[run]}
 
 
-def experiment_figure(result: ExperimentResult, signal: str, scale: float, label: str, title: str) -> Figure:
+def experiment_figure(result: ExperimentResult | ExperimentTraces, signal: str, scale: float, label: str,
+                      title: str) -> Figure:
     """Every run of one signal. The lower panel zooms on the runs other than the reference; for a
     control force it shows instead what each controller leaves of the disturbance, u + d."""
-    time = result.time
+    traces = result if isinstance(result, ExperimentTraces) else experiment_traces(result, (signal,))
+    time = traces.time
     figure = Figure(figsize=(10, 6.4))
     top, bottom = figure.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [1.2, 1]})
     control = signal.startswith("u_")
     index = int(signal.split("_")[1]) - 1 if control else None
-    for run in result.run_names:
-        top.plot(time, result.runs[run].signal(signal) * scale, **run_style(result, run))
+    for run in traces.run_names:
+        top.plot(time, traces.signal(run, signal) * scale, **run_style(traces, run))
     if control:
-        top.plot(time, -result.disturbance[:, index] * scale, color="k", lw=0.6, ls=":",
+        top.plot(time, -traces.disturbance[:, index] * scale, color="k", lw=0.6, ls=":",
                  label=f"minus the disturbance force, -d_{index + 1}")
-    for run in result.run_names:
-        if run == result.config.reference_run:
+    for run in traces.run_names:
+        if run == traces.reference_run:
             continue
-        values = result.runs[run].signal(signal)
+        values = traces.signal(run, signal)
         if control:
-            values = values + result.disturbance[:, index]
-        bottom.plot(time, values * scale, **run_style(result, run))
+            values = values + traces.disturbance[:, index]
+        bottom.plot(time, values * scale, **run_style(traces, run))
     unit = label[label.rindex("["):]
     top.set_ylabel(label)
     bottom.set_ylabel(f"net force u_{index + 1} + d_{index + 1} {unit}" if control
                       else f"without the reference run {unit}")
     bottom.set_xlabel("time [s]")
-    top.set_title(f"{title}\n{result.vehicle.name}, {m_s_to_kmh(result.config.speed_m_s):.0f} km/h, seed "
-                  f"{result.config.seed}")
+    top.set_title(f"{title}\n{traces.vehicle_name}, {m_s_to_kmh(traces.speed_m_s):.0f} km/h, seed {traces.seed}")
     for axis in (top, bottom):
         axis.grid(True, alpha=0.3)
         axis.legend(loc="upper right", fontsize=8)

@@ -18,6 +18,7 @@ from ..studies import ExperimentResult
 from .background import FigureDrawer, FigureJob, NamedFigure
 from .report import report_markdown
 from .tables import json_text, timeseries_csv
+from .traces import experiment_traces
 
 __all__ = ["EXPERIMENT_FIGURES", "REPRODUCTION_FILES", "write_reproduction"]
 
@@ -56,7 +57,8 @@ def write_reproduction(result: ExperimentResult, out_dir: str | os.PathLike[str]
         staging = stack.enter_context(staged_folder(out_dir, "railcar-reproduce"))
         # the control-force figures (which also draw the disturbance) take longest: handed over first
         specs = sorted(EXPERIMENT_FIGURES, key=lambda spec: not spec[1].startswith("u_"))
-        jobs = [FigureJob(staging / name, NamedFigure("experiment_figure", (result, signal, scale, label, title)),
+        traces = experiment_traces(result, [spec[1] for spec in specs])  # plain data: see output.traces
+        jobs = [FigureJob(staging / name, NamedFigure("experiment_figure", (traces, signal, scale, label, title)),
                           tight=False) for name, signal, scale, label, title in specs]
         captions = {name: title for name, _, _, _, title in EXPERIMENT_FIGURES}
         with drawer.drawing(jobs, progress):  # other processes draw the figures meanwhile
