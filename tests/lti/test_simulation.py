@@ -160,8 +160,9 @@ def test_bad_grids_and_inputs_are_refused():
     A, B, C, D = -np.eye(1), np.eye(1), np.eye(1), np.zeros((1, 1))
     with pytest.raises(SimulationError, match="even"):
         simulate_linear_system(A, B, C, D, np.array([0.0, 0.1, 0.3]), np.zeros((3, 1)))
-    with pytest.raises(SimulationError, match="non-finite"):
-        simulate_linear_system(A, B, C, D, np.array([0.0, 0.1]), np.array([[0.0], [np.nan]]))
+    for bad in (np.nan, np.inf, -np.inf):
+        with pytest.raises(SimulationError, match="non-finite"):
+            simulate_linear_system(A, B, C, D, np.array([0.0, 0.1, 0.2]), np.array([[0.0], [bad], [1.0]]))
     with pytest.raises(SimulationError, match="hold"):
         discretize(A, B, 0.1, "cubic")
     with pytest.raises(SimulationError, match="positive"):

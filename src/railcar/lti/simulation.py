@@ -283,10 +283,12 @@ def _start_states(Psi: np.ndarray, inputs: np.ndarray, first: np.ndarray) -> np.
     S, K, n = inputs.shape
     if K <= START_LOOP_BELOW:
         out = np.empty((S, K, n))
-        state = first.copy()
+        state, product = first.copy(), np.empty_like(first)
+        psi_t = np.ascontiguousarray(Psi.T)
         for c in range(K):
             out[:, c] = state
-            state = state @ Psi.T + inputs[:, c]
+            np.matmul(state, psi_t, out=product)
+            np.add(product, inputs[:, c], out=state)
         return out
     G = int(np.ceil(np.sqrt(K)))  # steps per group
     H = -(-K // G)  # groups
@@ -405,7 +407,11 @@ def even_step(time: np.ndarray) -> float:
     dt = float((time[-1] - time[0]) / (len(time) - 1))
     if not dt > 0:
         raise SimulationError("the time grid must increase")
-    deviation = float(np.max(np.abs(time - (time[0] + dt * np.arange(len(time))))))
+    offsets = np.arange(len(time), dtype=float)  # |t_k - (t_0 + k dt)|, in one buffer
+    offsets *= dt
+    offsets += time[0]
+    np.subtract(time, offsets, out=offsets)
+    deviation = float(np.max(np.abs(offsets, out=offsets)))
     if deviation > EVEN_GRID_RTOL * dt:
         raise SimulationError(f"the time grid must be even: a sample is {deviation / dt:.3g} steps from its place")
     return dt
@@ -435,7 +441,8 @@ def simulate_linear_system(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.nd
     if inputs.shape[0] != len(time):
         raise SimulationError(f"{inputs.shape[0]} input samples for {len(time)} times")
     dt = even_step(time)
-    if not np.all(np.isfinite(inputs)):
+    # min and max carry a NaN through and show an infinity: all finite without a mask the inputs' size
+    if inputs.size and not (np.isfinite(inputs.min()) and np.isfinite(inputs.max())):
         raise SimulationError("the inputs contain non-finite values")
     system = discretize(A, B, dt, hold)
     states, outputs = propagate(system, inputs, x0, output_matrix=np.asarray(C, dtype=float),
