@@ -24,15 +24,16 @@ state and its own inputs by the block-Toeplitz relation
 
 so a chunk's outputs are its row ``[s_c, w_c]`` times ``[O; T]``, with ``C Phi^j`` in ``O`` and
 the Markov blocks ``C Phi^k Gamma`` in ``T``, in time order; ``T`` is block upper triangular, so
-the product is made in two halves that skip its zero block. The next chunk's start is the same row
-times ``[(Phi^L)^T; ...]``, ``s_(c+1) = Phi^L s_c + Z_c``, a recurrence of its own. The chunks are
-cut into about sqrt(K) groups of consecutive chunks, and every group advances by one chunk in one
-product: all groups from rest to their ends, a short recurrence in ``Phi^(G L)`` for the group
-starts, then all groups again from their starts, each step's product giving the outputs of a
-chunk of every group and the next starts (the products stay small enough for the cache, the
-outputs are written once). States, when asked for, are outputs with ``C = I``. Nothing is
-approximated: the arithmetic is that of the plain recurrence, summed in another order. The BLAS
-runs on one thread for these products (:mod:`railcar.threads`). ``benchmarks/simulation.py`` compares the engine with
+the product is made in two halves that skip its zero block. The chunk starts obey a recurrence
+of their own, ``s_(c+1) = Phi^L s_c + Z_c`` (``Z_c`` the chunk's inputs times the last block
+row of the lifted input map). The chunks are cut into about sqrt(K) groups of consecutive
+chunks, and every group advances by one chunk a step: all groups from rest to their ends
+(keeping the ``Z_c``), a short recurrence in ``Phi^(G L)`` for the group starts, then all groups
+again from their starts, each step's products giving the outputs of a chunk of every group and
+the next starts (the products stay small enough for the cache, the outputs are written once).
+States, when asked for, are outputs with ``C = I``. Nothing is approximated: the arithmetic is
+that of the plain recurrence, summed in another order. The BLAS runs on one thread for these
+products (:mod:`railcar.threads`). ``benchmarks/simulation.py`` compares the engine with
 ``control.forced_response`` and ``scipy.signal.lsim`` on the same work. Batches of input
 signals are more rows of the same products.
 """
@@ -229,11 +230,12 @@ def _lifted_outputs(Phi: np.ndarray, G0: np.ndarray, G1: np.ndarray, C: np.ndarr
     zero-order hold, one block-Toeplitz product fewer, the same outputs.
 
     Each signal's chunks are cut into ``H`` groups of ``G`` consecutive chunks (``G, H`` about
-    ``sqrt(K)``); a step advances every group of every signal by one chunk in one product. Three
-    passes: every group from rest to its end (``G`` steps); the group starts from those ends
-    (:func:`_start_states`, a recurrence in ``Phi^(G L)``); every group again from its start, each
-    step's product giving the chunk outputs and the next chunk starts. Products stay small enough
-    for the cache; the outputs are written once."""
+    ``sqrt(K)``); a step advances every group of every signal by one chunk. Three passes: every
+    group from rest to its end (``G`` steps, keeping each chunk's own contribution ``Z_c`` to the
+    next start); the group starts from those ends (:func:`_start_states`, a recurrence in
+    ``Phi^(G L)``); every group again from its start, each step's products giving the outputs of
+    one chunk of every group, written in place, and the next starts ``Phi^L s_c + Z_c``. The
+    products stay small enough for the cache; the outputs are written once."""
     if np.any(G1):
         starts = starts - signals[:, 0] @ G1.T
         G0, D = Phi @ G1 + G0, D + C @ G1
@@ -249,27 +251,30 @@ def _lifted_outputs(Phi: np.ndarray, G0: np.ndarray, G1: np.ndarray, C: np.ndarr
     padded[:, N:] = 0.0
     chunk_inputs = padded.reshape(rows, G, L * m)  # row s H + h, block i: chunk h G + i of signal s
     lifted, advance = _lifted_blocks(Phi, G0, C, D, L)
+    psi_t, to_end = np.ascontiguousarray(advance[:n]), np.ascontiguousarray(advance[n:])
     # A chunk's first half of outputs needs only its start and first half of inputs (the Toeplitz
-    # is block upper triangular): one product for those, one for the rest and the next start.
+    # is block upper triangular): one product for those, one for the rest.
     half = L // 2
     first_half = np.ascontiguousarray(lifted[:n + half * m, :half * q])
-    rest = np.hstack([lifted[:, half * q:], advance])
-    work = np.zeros((rows, n + L * m))  # [chunk start, chunk inputs] of the step's chunks
+    second_half = np.ascontiguousarray(lifted[:, half * q:])
+    own_ends = np.empty((G, rows, n))  # Z of the step's chunk of every group
+    state, product = np.zeros((rows, n)), np.empty((rows, n))
     for i in range(G):
-        work[:, n:] = chunk_inputs[:, i]
-        work[:, :n] = work @ advance
-    ends = work[:, :n].reshape(S, H, n)
-    group_starts = _start_states(np.linalg.matrix_power(advance[:n].T, G), ends, starts)
+        np.matmul(chunk_inputs[:, i], to_end, out=own_ends[i])
+        np.matmul(state, psi_t, out=product)
+        np.add(product, own_ends[i], out=state)
+    group_starts = _start_states(np.linalg.matrix_power(psi_t.T, G), state.reshape(S, H, n), starts)
     outputs = np.empty((rows, G, L * q))
-    after = np.empty((rows, (L - half) * q + n))
-    work[:, :n] = group_starts.reshape(rows, n)
+    work = np.empty((rows, n + L * m))  # [chunk start, chunk inputs] of the step's chunks
+    state = group_starts.reshape(rows, n).copy()
     for i in range(G):
+        work[:, :n] = state
         work[:, n:] = chunk_inputs[:, i]
         chunk_outputs = outputs[:, i]
         np.matmul(work[:, :n + half * m], first_half, out=chunk_outputs[:, :half * q])
-        np.matmul(work, rest, out=after)
-        chunk_outputs[:, half * q:] = after[:, :-n]
-        work[:, :n] = after[:, -n:]
+        np.matmul(work, second_half, out=chunk_outputs[:, half * q:])
+        np.matmul(state, psi_t, out=product)
+        np.add(product, own_ends[i], out=state)
     return outputs.reshape(S, total, q)[:, :N]
 
 
