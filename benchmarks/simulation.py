@@ -22,9 +22,9 @@ whole run (a machine doing something else, as machines are).
 The flop floor of the single case: the least flops per step of an exact recurrence (the lifted
 form at its best chunk length; about 3,700 for this loop), at the rate of a large one-thread
 matrix product on this core. The speed of these shared machines changes by up to two times from
-one second to the next, so the engine and that product are timed in turn, round after round, and
-the engine's multiple of the floor is the median over the rounds of each round's own ratio; the
-other tools are timed in the same rounds.
+one second to the next, so the engine and that product are timed in turn, round after round
+(``FLOOR_ROUNDS`` rounds), and the engine's multiple of the floor is the median over the rounds of
+each round's own ratio; the tools are compared in five rounds of their own, in turn.
 
 Run: ``python benchmarks/simulation.py [--busy]`` (about a minute on 2 cores). The last line reads
 ``ratio_vs_forced_response=<number> max_rel_diff=<number>`` for the single case.
@@ -48,6 +48,8 @@ from railcar.lti import discretize, propagate, propagate_systems, simulate_linea
 from railcar.vehicle import PARAMETER_SPECS, VehicleParameters
 
 SPEED = 300 / 3.6
+#: Rounds of the engine and the floor's product timed in turn for the engine's multiple of the floor.
+FLOOR_ROUNDS = 21
 
 
 def best_time(function, repeats):
@@ -155,9 +157,13 @@ def run() -> None:
     difference_all = relative_difference(values["railcar all"].outputs, values["forced_response all"].outputs.T)
     floor_flops = flop_floor(A.shape[0], B.shape[1], C.shape[0])
     steps = len(t) - 1
-    # each round's floor at that round's rate: floor flops x steps / (2e9 flops / product time)
-    floor_times = [floor_flops * steps * product / 2e9 for product in times["large product"]]
-    multiples = [engine / floor for engine, floor in zip(times["railcar"], floor_times, strict=True)]
+    # The engine and the product alone, for more rounds (both are short): each round's floor at that
+    # round's rate, floor flops x steps / (2e9 flops / product time).
+    _, pairs = rounds({"railcar": lambda: simulate_linear_system(A, B, C, D, t, U, return_states=False),
+                       "large product": large_product_seconds}, FLOOR_ROUNDS)
+    floor_times = [floor_flops * steps * product / 2e9 for product in pairs["times"]["large product"]]
+    multiples = [engine / floor for engine, floor in zip(pairs["times"]["railcar"], floor_times, strict=True)]
+    times["large product"] += pairs["times"]["large product"]
     rate = 2e9 / best["large product"]
     print(f"  flop floor: {floor_flops:.0f} flops per step (an exact lifted recurrence at its best chunk), "
           f"{floor_flops * steps / rate * 1e3:.1f} ms at this core's best {rate / 1e9:.1f} GFlop/s "
