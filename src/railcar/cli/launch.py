@@ -3,7 +3,9 @@
 Importing numpy, scipy, python-control and matplotlib takes a noticeable time; a Ctrl-C during it
 would raise ``KeyboardInterrupt`` wherever Python happens to be, and one raised inside a finaliser
 is ignored, so that the run went on as if nothing had been pressed. Here the signals only set a
-flag until :func:`railcar.cli.app.main` installs its own handlers and finds the flag.
+flag until :func:`railcar.cli.app.main` installs its own handlers and finds the flag. For a
+command that draws figures the drawing process is forked here too, before those imports, so that
+it imports matplotlib beside them (:func:`railcar.output.background.start_drawer_early`).
 """
 
 from __future__ import annotations

@@ -135,8 +135,9 @@ def run_style(traces: ExperimentTraces, run: str) -> dict[str, object]:
 
 def experiment_figure(result: ExperimentResult | ExperimentTraces, signal: str, scale: float, label: str,
                       title: str) -> Figure:
-    """Every run of one signal. The lower panel zooms on the runs other than the reference; for a
-    control force it shows instead what each controller leaves of the disturbance, u + d."""
+    """Every run of one signal of an experiment (or of its traces, :mod:`railcar.output.traces`). The
+    lower panel zooms on the runs other than the reference; for a control force it shows instead
+    what each controller leaves of the disturbance, u + d."""
     traces = result if isinstance(result, ExperimentTraces) else experiment_traces(result, (signal,))
     time = traces.time
     figure = Figure(figsize=(10, 6.4))
