@@ -163,3 +163,20 @@ def test_a_reproduction_never_imports_matplotlib_in_the_command(tmp_path):
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert result.stdout.split()[-2:] == ["0", "False"], result.stderr
     assert (tmp_path / "out" / "figure3.png").stat().st_size > 0
+
+
+@needs_fork
+def test_a_figure_that_cannot_be_sent_is_an_error_at_once(tmp_path):
+    """A drawing function that does not pickle (a lambda) cannot reach the drawing process: an
+    ExportError naming the figure when the figures are handed over, not a wait for ever."""
+    code = ("import pathlib, sys; from railcar.output.background import FigureJob, figures_drawn_in_background\n"
+            "from railcar.errors import ExportError\n"
+            f"job = FigureJob(pathlib.Path({str(tmp_path)!r}) / 'x.png', lambda: None)\n"
+            "try:\n"
+            "    with figures_drawn_in_background([job]):\n"
+            "        pass\n"
+            "except ExportError as error:\n"
+            "    print(error)\n")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=True)
+    assert "the figures x.png cannot be sent to the drawing process" in result.stdout, result.stderr
+    assert list(tmp_path.iterdir()) == []

@@ -23,6 +23,7 @@ import threading
 import warnings
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
+from multiprocessing.reduction import ForkingPickler
 from pathlib import Path
 from types import TracebackType
 from typing import TYPE_CHECKING, Any
@@ -219,9 +220,15 @@ class FigureDrawer:
                 if progress is not None:
                     progress(1)
             return
+        try:
+            payload = bytes(ForkingPickler.dumps(jobs))
+        except Exception as error:  # a lambda, say: the drawing process could never receive it
+            self.stop()
+            names = ", ".join(job.path.name for job in jobs)
+            raise ExportError(f"the figures {names} cannot be sent to the drawing process: {error}") from None
         # Sent from a thread: the drawing process may still be importing matplotlib, and a pipe
         # holds 64 kB where the figures' data are megabytes.
-        sender = threading.Thread(target=self._send, args=(jobs,), daemon=True)
+        sender = threading.Thread(target=self._send, args=(payload,), daemon=True)
         sender.start()
         try:
             yield
@@ -236,9 +243,9 @@ class FigureDrawer:
         if progress is not None and jobs:
             progress(len(jobs))
 
-    def _send(self, jobs: list[FigureJob]) -> None:
+    def _send(self, payload: bytes) -> None:
         with contextlib.suppress(OSError):  # the process was stopped: the command is failing anyway
-            self._requests.send(jobs)
+            self._requests.send_bytes(payload)
 
     def _finish(self, expect_word: bool) -> str | None:
         """Wait for the drawing process to end: None, or what went wrong."""
@@ -270,7 +277,7 @@ class FigureDrawer:
         if error is not None:
             self.stop()
             return
-        self._send([])  # never handed any figures: nothing to draw
+        self._send(bytes(ForkingPickler.dumps([])))  # never handed any figures: nothing to draw
         self._finish(False)
 
 
