@@ -167,6 +167,7 @@ def test_bad_grids_and_inputs_are_refused():
         discretize(A, B, 0.1, "cubic")
     with pytest.raises(SimulationError, match="positive"):
         time_grid(-1.0, 0.1)
-    for chunk_length in (0, 257, 2.5):
-        with pytest.raises(SimulationError, match=f"chunk length {chunk_length!r}"):
+    for chunk_length, named in ((0, "at least 1, got 0"), (257, "257 must be at most 256"), (2.5, "float 2.5"),
+                                (True, "bool True")):
+        with pytest.raises(SimulationError, match=f"chunk length .*{named}"):
             propagate(discretize(A, B, 0.1), np.zeros((3, 1)), chunk_length=chunk_length)

@@ -52,7 +52,7 @@ import scipy.linalg
 from ..errors import SimulationError
 from ..files import write_text
 from ..threads import one_blas_thread
-from ..units import as_positive
+from ..units import as_integer, as_positive
 from .balance import balance_state_space
 from .named import NamedSystem
 
@@ -137,8 +137,6 @@ CHUNK_LENGTH_RANGE = (12, 64)
 #: The longest chunk a caller may ask for: the Toeplitz is ``L m x L q`` (27 MB at 256 samples,
 #: 4 inputs and 13 outputs), growing with ``L^2``.
 MAX_CHUNK_LENGTH = 256
-#: Below this many groups their start states come from a plain loop, above it from two levels.
-START_LOOP_BELOW = 128
 
 
 def default_chunk_length(states: int, inputs: int, outputs: int) -> int:
@@ -165,10 +163,8 @@ def propagate(system: DiscreteSystem, inputs: np.ndarray, x0: np.ndarray | None 
         raise SimulationError(f"the system has {system.Gamma_0.shape[1]} inputs, the signal {m}")
     if N < 1:
         raise SimulationError("the time grid is empty")
-    if chunk_length is not None and not (isinstance(chunk_length, int | np.integer)
-                                         and 1 <= chunk_length <= MAX_CHUNK_LENGTH):
-        raise SimulationError(f"chunk length {chunk_length!r} must be a whole number of samples from 1 to "
-                              f"{MAX_CHUNK_LENGTH}")
+    if chunk_length is not None and as_integer("chunk length", chunk_length, 1, SimulationError) > MAX_CHUNK_LENGTH:
+        raise SimulationError(f"chunk length {chunk_length!r} must be at most {MAX_CHUNK_LENGTH} samples")
     starts = np.zeros((S, n)) if x0 is None else np.array(np.broadcast_to(np.asarray(x0, float), (S, n)))
     rows, feed = [], []
     if return_states:
@@ -192,12 +188,12 @@ def propagate(system: DiscreteSystem, inputs: np.ndarray, x0: np.ndarray | None 
 
 
 def _lifted_blocks(Phi: np.ndarray, G0: np.ndarray, C: np.ndarray, D: np.ndarray, L: int
-                   ) -> tuple[np.ndarray, np.ndarray]:
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The lifted matrices of ``x_(k+1) = Phi x_k + G0 w_k``, ``y_k = C x_k + D w_k`` for chunks of
-    ``L`` samples, as right factors of a chunk's row ``[s, w_0, ..., w_(L-1)]``: ``outputs``
-    ``(n + L m, L q)`` = ``[free; Toeplitz]`` gives the chunk's outputs ``y_0 .. y_(L-1)`` in time
-    order, ``advance`` ``(n + L m, n)`` = ``[(Phi^L)^T; (Phi^(L-1-i) G0)^T ...]`` the next chunk's
-    start."""
+    ``L`` samples: ``outputs`` ``(n + L m, L q)`` = ``[free; Toeplitz]``, the right factor of a
+    chunk's row ``[s, w_0, ..., w_(L-1)]`` that gives its outputs ``y_0 .. y_(L-1)`` in time order;
+    ``Phi^L``; and ``to_end`` ``(L m, n)`` = ``[(Phi^(L-1-i) G0)^T ...]``, which takes the chunk's
+    inputs to their part ``Z`` of the next chunk's start ``Phi^L s + Z``."""
     m, q = G0.shape[1], C.shape[0]
     # C Phi^j and Phi^k G0 by short recurrences (a q x n and an n x m product each).
     output_powers = [C]
@@ -216,8 +212,8 @@ def _lifted_blocks(Phi: np.ndarray, G0: np.ndarray, C: np.ndarray, D: np.ndarray
     lag = np.arange(L)[np.newaxis, :] - np.arange(L)[:, np.newaxis]  # j - i
     toeplitz = stack[np.where(lag >= 0, lag + 1, 0)].transpose(0, 2, 1, 3).reshape(L * m, L * q)
     outputs = np.vstack([np.concatenate([power.T for power in output_powers], axis=1), toeplitz])
-    advance = np.vstack([np.linalg.matrix_power(Phi, L).T] + [input_powers[L - 1 - i].T for i in range(L)])
-    return outputs, advance
+    to_end = np.vstack([input_powers[L - 1 - i].T for i in range(L)])
+    return outputs, np.linalg.matrix_power(Phi, L), to_end
 
 
 def _lifted_outputs(Phi: np.ndarray, G0: np.ndarray, G1: np.ndarray, C: np.ndarray, D: np.ndarray,
@@ -250,8 +246,8 @@ def _lifted_outputs(Phi: np.ndarray, G0: np.ndarray, G1: np.ndarray, C: np.ndarr
     padded[:, :N] = signals
     padded[:, N:] = 0.0
     chunk_inputs = padded.reshape(rows, G, L * m)  # row s H + h, block i: chunk h G + i of signal s
-    lifted, advance = _lifted_blocks(Phi, G0, C, D, L)
-    psi_t, to_end = np.ascontiguousarray(advance[:n]), np.ascontiguousarray(advance[n:])
+    lifted, Psi, to_end = _lifted_blocks(Phi, G0, C, D, L)
+    psi_t = np.ascontiguousarray(Psi.T)
     # A chunk's first half of outputs needs only its start and first half of inputs (the Toeplitz
     # is block upper triangular): one product for those, one for the rest.
     half = L // 2
@@ -263,7 +259,7 @@ def _lifted_outputs(Phi: np.ndarray, G0: np.ndarray, G1: np.ndarray, C: np.ndarr
         np.matmul(chunk_inputs[:, i], to_end, out=own_ends[i])
         np.matmul(state, psi_t, out=product)
         np.add(product, own_ends[i], out=state)
-    group_starts = _start_states(np.linalg.matrix_power(psi_t.T, G), state.reshape(S, H, n), starts)
+    group_starts = _start_states(np.linalg.matrix_power(Psi, G), state.reshape(S, H, n), starts)
     outputs = np.empty((rows, G, L * q))
     work = np.empty((rows, n + L * m))  # [chunk start, chunk inputs] of the step's chunks
     state = group_starts.reshape(rows, n).copy()
@@ -279,44 +275,17 @@ def _lifted_outputs(Phi: np.ndarray, G0: np.ndarray, G1: np.ndarray, C: np.ndarr
 
 
 def _start_states(Psi: np.ndarray, inputs: np.ndarray, first: np.ndarray) -> np.ndarray:
-    """``s_0 = first``, ``s_(c+1) = Psi s_c + inputs_c``: the states ``s_0 .. s_(K-1)``, ``(S, K, n)``.
-
-    Two levels: the K steps are grouped into about sqrt(K) groups; all groups advance from rest
-    together (one product of ``Psi`` with all of them per step, for about sqrt(K) steps) to give
-    their ends, a short loop gives the group starts, and all groups advance again from those.
-    """
+    """``s_0 = first``, ``s_(c+1) = Psi s_c + inputs_c``: the states ``s_0 .. s_(K-1)``, ``(S, K, n)``,
+    by a plain loop (it runs over the groups of chunks, about ``sqrt(N / L)`` of them)."""
     S, K, n = inputs.shape
-    if K <= START_LOOP_BELOW:
-        out = np.empty((S, K, n))
-        state, product = first.copy(), np.empty_like(first)
-        psi_t = np.ascontiguousarray(Psi.T)
-        for c in range(K):
-            out[:, c] = state
-            np.matmul(state, psi_t, out=product)
-            np.add(product, inputs[:, c], out=state)
-        return out
-    G = int(np.ceil(np.sqrt(K)))  # steps per group
-    H = -(-K // G)  # groups
-    padded = np.zeros((S, G * H, n))
-    padded[:, :K] = inputs
-    grouped = padded.reshape(S * H, G, n)
+    out = np.empty((S, K, n))
+    state, product = first.copy(), np.empty_like(first)
     psi_t = np.ascontiguousarray(Psi.T)
-    ends = np.zeros((S * H, n))  # every group from rest, all advanced together
-    for i in range(G):
-        ends = ends @ psi_t + grouped[:, i]
-    ends = ends.reshape(S, H, n)
-    group_starts = np.empty((S, H, n))
-    state = first.copy()
-    psi_G_t = np.linalg.matrix_power(Psi, G).T
-    for h in range(H):
-        group_starts[:, h] = state
-        state = state @ psi_G_t + ends[:, h]
-    out = np.empty((S * H, G, n))
-    current = group_starts.reshape(S * H, n)
-    for i in range(G):
-        out[:, i] = current
-        current = current @ psi_t + grouped[:, i]
-    return out.reshape(S, G * H, n)[:, :K]
+    for c in range(K):
+        out[:, c] = state
+        np.matmul(state, psi_t, out=product)
+        np.add(product, inputs[:, c], out=state)
+    return out
 
 
 def propagate_systems(systems: Sequence[DiscreteSystem], inputs: np.ndarray,
