@@ -53,12 +53,9 @@ FLOOR_ROUNDS = 21
 
 
 def best_time(function, repeats):
-    best, value = np.inf, None
-    for _ in range(repeats):
-        start = time.perf_counter()
-        value = function()
-        best = min(best, time.perf_counter() - start)
-    return best, value
+    """The best time of ``repeats`` runs of ``function``, and what it returned."""
+    times, values = rounds({"run": function}, repeats)
+    return min(times["run"]), values["run"]
 
 
 def relative_difference(a, b):
@@ -97,18 +94,16 @@ def large_product_seconds() -> float:
 
 
 def rounds(functions: dict, count: int) -> tuple[dict, dict]:
-    """Run each function once a round, in turn, for ``count`` rounds: the best time of each and the
-    last value it returned (see the module docstring for why in turn)."""
-    best, values = {name: np.inf for name in functions}, {}
+    """Run each function once a round, in turn, for ``count`` rounds: the times of each, round by
+    round, and the last value it returned (see the module docstring for why in turn)."""
     times: dict = {name: [] for name in functions}
+    values: dict = {}
     for _ in range(count):
         for name, function in functions.items():
             start = time.perf_counter()
             values[name] = function()
-            elapsed = time.perf_counter() - start
-            times[name].append(elapsed)
-            best[name] = min(best[name], elapsed)
-    return best, {"values": values, "times": times}
+            times[name].append(time.perf_counter() - start)
+    return times, values
 
 
 def main() -> None:
@@ -139,7 +134,7 @@ def run() -> None:
     system = control.ss(A, B, C, D)
     A38, B38, C38, D38 = loop_matrices(controller, all_outputs=True)
     system38 = control.ss(A38, B38, C38, D38)
-    best, run = rounds({
+    times, values = rounds({
         "railcar": lambda: simulate_linear_system(A, B, C, D, t, U, return_states=False),
         "large product": large_product_seconds,
         "forced_response": lambda: control.forced_response(system, t, U.T),
@@ -148,7 +143,7 @@ def run() -> None:
         "railcar all": lambda: simulate_linear_system(A38, B38, C38, D38, t, U, return_states=False),
         "forced_response all": lambda: control.forced_response(system38, t, U.T),
     }, 5)
-    values, times = run["values"], run["times"]
+    best = {name: min(values) for name, values in times.items()}
     ours, theirs, lsim_outputs = values["railcar"], values["forced_response"], values["lsim"][1]
     railcar_time, forced_time, lsim_time = best["railcar"], best["forced_response"], best["lsim"]
     all_time, forced_all_time = best["railcar all"], best["forced_response all"]
@@ -159,15 +154,15 @@ def run() -> None:
     steps = len(t) - 1
     # The engine and the product alone, for more rounds (both are short): each round's floor at that
     # round's rate, floor flops x steps / (2e9 flops / product time).
-    _, pairs = rounds({"railcar": lambda: simulate_linear_system(A, B, C, D, t, U, return_states=False),
+    pairs, _ = rounds({"railcar": lambda: simulate_linear_system(A, B, C, D, t, U, return_states=False),
                        "large product": large_product_seconds}, FLOOR_ROUNDS)
-    floor_times = [floor_flops * steps * product / 2e9 for product in pairs["times"]["large product"]]
-    multiples = [engine / floor for engine, floor in zip(pairs["times"]["railcar"], floor_times, strict=True)]
-    times["large product"] += pairs["times"]["large product"]
-    rate = 2e9 / best["large product"]
+    floor_times = [floor_flops * steps * product / 2e9 for product in pairs["large product"]]
+    multiples = [engine / floor for engine, floor in zip(pairs["railcar"], floor_times, strict=True)]
+    products = times["large product"] + pairs["large product"]
+    rate = 2e9 / min(products)
     print(f"  flop floor: {floor_flops:.0f} flops per step (an exact lifted recurrence at its best chunk), "
           f"{floor_flops * steps / rate * 1e3:.1f} ms at this core's best {rate / 1e9:.1f} GFlop/s "
-          f"(one-thread dgemm, 1000 x 1000; {min(2e9 / p for p in times['large product']) / 1e9:.0f} to "
+          f"(one-thread dgemm, 1000 x 1000; {2e9 / max(products) / 1e9:.0f} to "
           f"{rate / 1e9:.0f} over the rounds)")
     print(f"  railcar engine (outputs)           {railcar_time * 1e3:8.1f} ms   "
           f"{np.median(multiples):4.2f} x the floor (median of the rounds; {min(multiples):.2f} to "
