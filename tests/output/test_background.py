@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import functools
 import multiprocessing
+import os
 import subprocess
 import sys
 import time
@@ -16,7 +17,7 @@ from matplotlib.figure import Figure
 from railcar.errors import ExportError
 from railcar.files import staged_folder
 from railcar.output import background
-from railcar.output.background import FigureDrawer, FigureJob, NamedFigure, figures_drawn_in_background
+from railcar.output.background import FigureDrawer, FigureJob, NamedFigure
 from railcar.output.figures import save_figure
 
 
@@ -34,6 +35,15 @@ def _failing_figure() -> Figure:
     raise ValueError("this figure cannot be drawn")
 
 
+def _failing_in(process: str, command_pid: int) -> Figure:
+    """A sine, slowly, except in the drawing process ``process`` says ("first": the one the command
+    forked; "second": the one the first forked), where it fails."""
+    if (os.getppid() == command_pid) == (process == "first"):
+        raise ValueError(f"this figure cannot be drawn in the {process} drawing process")
+    time.sleep(0.2)  # the other process takes figures meanwhile
+    return _sine_figure(1.0)
+
+
 def _jobs(folder, frequencies=(1.0, 2.0, 3.0)):
     return [FigureJob(folder / f"sine{k}.png", functools.partial(_sine_figure, f)) for k, f in enumerate(frequencies)]
 
@@ -45,7 +55,7 @@ def test_background_figures_are_the_bytes_drawn_here(tmp_path):
     for job in _jobs(here):
         save_figure(job.draw(), job.path)
     steps = []
-    with figures_drawn_in_background(_jobs(there), steps.append):
+    with FigureDrawer() as drawer, drawer.drawing(_jobs(there), steps.append):
         assert steps == []  # counted when the drawing is done, not before
     assert steps == [3]
     for job in _jobs(here):
@@ -55,7 +65,7 @@ def test_background_figures_are_the_bytes_drawn_here(tmp_path):
 def test_without_fork_the_figures_are_drawn_at_the_end_of_the_block(tmp_path, monkeypatch):
     monkeypatch.setattr(background, "can_draw_in_background", lambda: False)
     jobs = _jobs(tmp_path)
-    with figures_drawn_in_background(jobs):
+    with FigureDrawer() as drawer, drawer.drawing(jobs):
         assert not any(job.path.exists() for job in jobs)
     assert all(job.path.stat().st_size > 0 for job in jobs)
 
@@ -64,16 +74,16 @@ needs_fork = pytest.mark.skipif(not background.can_draw_in_background(), reason=
 
 
 @needs_fork
-@pytest.mark.parametrize("position", [0, 1])  # the first drawing process's half, and the second's
-def test_a_figure_that_fails_in_a_drawing_process_is_an_error_and_nothing_lands(tmp_path, position):
+@pytest.mark.parametrize("process", ["first", "second"])
+def test_a_figure_that_fails_in_a_drawing_process_is_an_error_and_nothing_lands(tmp_path, process):
     out = tmp_path / "out"
     out.mkdir()
     (out / "kept.txt").write_text("old")
-    with pytest.raises(ExportError, match=r"broken\.png: this figure cannot be drawn"), \
+    with pytest.raises(ExportError, match=rf"broken\d\.png: this figure cannot be drawn in the {process} drawing"), \
             staged_folder(out, "test") as staging:
-        jobs = _jobs(staging)
-        jobs.insert(position, FigureJob(staging / "broken.png", _failing_figure))
-        with figures_drawn_in_background(jobs):
+        jobs = [FigureJob(staging / f"broken{k}.png", functools.partial(_failing_in, process, os.getpid()))
+                for k in range(6)]
+        with FigureDrawer() as drawer, drawer.drawing(jobs):
             (staging / "table.txt").write_text("written in this process")
     assert sorted(p.name for p in out.iterdir()) == ["kept.txt"]
 
@@ -130,7 +140,7 @@ def test_a_named_figure_is_the_figures_module_function_drawn_elsewhere(tmp_path,
     _, *spec = EXPERIMENT_FIGURES[0]
     save_figure(experiment_figure(result, *spec), tmp_path / "here.png", tight=False)
     job = FigureJob(tmp_path / "there.png", NamedFigure("experiment_figure", (result, *spec)), tight=False)
-    with figures_drawn_in_background([job]):
+    with FigureDrawer() as drawer, drawer.drawing([job]):
         pass
     assert (tmp_path / "there.png").read_bytes() == (tmp_path / "here.png").read_bytes()
 
@@ -138,7 +148,7 @@ def test_a_named_figure_is_the_figures_module_function_drawn_elsewhere(tmp_path,
 @pytest.mark.parametrize("when", ["at once", "while drawing"])
 def test_an_error_in_the_block_stops_the_drawing_and_goes_on(tmp_path, when):
     jobs = _jobs(tmp_path, frequencies=tuple(range(1, 40)))
-    with pytest.raises(RuntimeError, match="the block failed"), figures_drawn_in_background(jobs):
+    with pytest.raises(RuntimeError, match="the block failed"), FigureDrawer() as drawer, drawer.drawing(jobs):
         if when == "while drawing" and background.can_draw_in_background():
             deadline = time.monotonic() + 60
             while not any(p.suffix == ".png" for p in tmp_path.iterdir()) and time.monotonic() < deadline:
@@ -169,11 +179,11 @@ def test_a_reproduction_never_imports_matplotlib_in_the_command(tmp_path):
 def test_a_figure_that_cannot_be_sent_is_an_error_at_once(tmp_path):
     """A drawing function that does not pickle (a lambda) cannot reach the drawing process: an
     ExportError naming the figure when the figures are handed over, not a wait for ever."""
-    code = ("import pathlib, sys; from railcar.output.background import FigureJob, figures_drawn_in_background\n"
+    code = ("import pathlib, sys; from railcar.output.background import FigureDrawer, FigureJob\n"
             "from railcar.errors import ExportError\n"
             f"job = FigureJob(pathlib.Path({str(tmp_path)!r}) / 'x.png', lambda: None)\n"
             "try:\n"
-            "    with figures_drawn_in_background([job]):\n"
+            "    with FigureDrawer() as drawer, drawer.drawing([job]):\n"
             "        pass\n"
             "except ExportError as error:\n"
             "    print(error)\n")

@@ -34,7 +34,7 @@ if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
 __all__ = ["FigureDrawer", "FigureJob", "NamedFigure", "can_draw_in_background", "early_drawer",
-           "figures_drawn_in_background", "start_drawer_early", "stop_early_drawer"]
+           "start_drawer_early", "stop_early_drawer"]
 
 
 @dataclass(frozen=True)
@@ -303,11 +303,3 @@ def stop_early_drawer() -> None:
     """Stop the early drawer if no command took it (the program failed before its figures)."""
     while _EARLY:
         _EARLY.pop().stop()
-
-
-@contextlib.contextmanager
-def figures_drawn_in_background(jobs: Sequence[FigureJob],
-                                progress: Callable[[int], object] | None = None) -> Iterator[None]:
-    """Draw ``jobs`` in other processes while the block runs (a :class:`FigureDrawer` started now)."""
-    with FigureDrawer() as drawer, drawer.drawing(jobs, progress):
-        yield
