@@ -343,7 +343,7 @@ def run_hunting(vehicle: VehicleParameters, config: HuntingConfig | None = None,
         def instability(v: float) -> float:
             return sampled_instability(reference, implementation, v)
 
-    linear = linear_critical_speed(lambda v: loop_at(v), instability=instability)
+    linear = linear_critical_speed(loop_at, instability=instability)
     # the large disturbance every search starts from: the passive car hunting at the top speed
     hunting_start = simulate_nonlinear(loop_at(config.to_m_s, None), config.settle_s,
                                        hunting_mode_state(vehicle, car, config.to_m_s, config.initial_displacement_m),
