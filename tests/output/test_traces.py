@@ -13,7 +13,7 @@ import pytest
 
 from railcar.output.figures import experiment_figure
 from railcar.output.reproduction import EXPERIMENT_FIGURES
-from railcar.output.traces import experiment_traces, run_label
+from railcar.output.traces import experiment_traces
 from railcar.studies import ExperimentConfig, run_paper_experiment
 
 
@@ -29,8 +29,9 @@ def test_traces_hold_the_results_signals_and_labels(result):
         for name in ("y_1", "u_1"):
             np.testing.assert_array_equal(traces.signal(run, name), result.runs[run].signal(name))
         controller = result.controllers[run]
-        assert traces.run_labels[run] == run_label(result, run)
-        assert controller.name in traces.run_labels[run] and controller.sensor_layout in traces.run_labels[run]
+        label = traces.run_labels[run]
+        assert label.startswith(run.replace("_", " "))
+        assert controller.name in label and controller.sensor_layout in label
     np.testing.assert_array_equal(traces.disturbance, result.disturbance)
     assert (traces.reference_run, traces.vehicle_name, traces.seed) == (
         result.config.reference_run, result.vehicle.name, result.config.seed)

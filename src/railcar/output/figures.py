@@ -20,7 +20,7 @@ from matplotlib.figure import Figure
 from ..errors import ExportError
 from ..files import write_bytes
 from ..units import m_s_to_kmh
-from .traces import ExperimentTraces, experiment_traces, run_label
+from .traces import ExperimentTraces, experiment_traces
 
 if TYPE_CHECKING:  # (not imported here: a drawing process draws without the model, output.background)
     from ..dynamics import StabilityAnalysis
@@ -33,7 +33,6 @@ __all__ = [
     "comparison_time_figure",
     "comparison_trade_off_figure",
     "experiment_figure",
-    "run_label",
     "run_style",
     "save_figure",
     "save_figures",
