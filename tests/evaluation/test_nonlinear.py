@@ -93,8 +93,9 @@ def test_the_integrator_converges_on_a_limit_cycle(default_vehicle_module):
 
 def test_bad_requests_are_clear_errors(default_vehicle_module):
     loop = NonlinearLoop(NonlinearCar(default_vehicle_module), SPEED_M_S)
-    with pytest.raises(SimulationError, match="duration"):
-        simulate_nonlinear(loop, -1.0)
+    for bad in (-1.0, 0.0, np.inf, np.nan):
+        with pytest.raises(SimulationError, match=f"duration .*{bad!r}"):
+            simulate_nonlinear(loop, bad)
     with pytest.raises(SimulationError, match="initial state has 3 values"):
         simulate_nonlinear(loop, 1.0, np.zeros(3))
     with pytest.raises(SimulationError, match="force limit"):

@@ -26,7 +26,7 @@ from ..dynamics.assembly import N_DOF, actuator_force_distribution
 from ..dynamics.nonlinear import NonlinearCar
 from ..dynamics.plant import STATE_NAMES
 from ..errors import SimulationError
-from ..units import as_speed
+from ..units import as_positive, as_speed
 
 __all__ = ["NonlinearLoop", "NonlinearRun", "simulate_nonlinear", "simulate_nonlinear_sampled"]
 
@@ -291,11 +291,6 @@ def _start(loop: NonlinearLoop, initial_state: np.ndarray | None, size: int) -> 
     return start
 
 
-def _check_duration(duration_s: float) -> None:
-    if not duration_s > 0.0 or not np.isfinite(duration_s):
-        raise SimulationError(f"the duration must be positive and finite, got {duration_s!r} s")
-
-
 def simulate_nonlinear(loop: NonlinearLoop, duration_s: float, initial_state: np.ndarray | None = None,
                        output_dt_s: float = 1e-3, rtol: float = DEFAULT_RTOL, method: str = DEFAULT_METHOD,
                        max_step_s: float = DEFAULT_MAX_STEP_S, start_s: float = 0.0) -> NonlinearRun:
@@ -304,7 +299,7 @@ def simulate_nonlinear(loop: NonlinearLoop, duration_s: float, initial_state: np
     Raises :class:`~railcar.errors.SimulationError` if the integrator fails."""
     from scipy.integrate import solve_ivp
 
-    _check_duration(duration_s)
+    duration_s = as_positive("duration", duration_s, "s", SimulationError)
     if not output_dt_s > 0.0:
         raise SimulationError(f"the output step must be positive, got {output_dt_s!r} s")
     z0 = _start(loop, initial_state, loop.n_states)
@@ -333,7 +328,7 @@ def simulate_nonlinear_sampled(loop: NonlinearLoop, implementation: DigitalImple
 
     if loop.controller is None:
         raise SimulationError("a sampled run needs a controller")
-    _check_duration(duration_s)
+    duration_s = as_positive("duration", duration_s, "s", SimulationError)
     h = implementation.sample_time
     count = int(np.floor(duration_s / h + 1e-9)) + 1
     time = h * np.arange(count)
