@@ -26,6 +26,7 @@ from ..dynamics.assembly import N_DOF, actuator_force_distribution
 from ..dynamics.nonlinear import NonlinearCar
 from ..dynamics.plant import STATE_NAMES
 from ..errors import SimulationError
+from ..lti import time_grid
 from ..units import as_positive, as_speed
 
 __all__ = ["NonlinearLoop", "NonlinearRun", "simulate_nonlinear", "simulate_nonlinear_sampled"]
@@ -328,10 +329,9 @@ def simulate_nonlinear_sampled(loop: NonlinearLoop, implementation: DigitalImple
 
     if loop.controller is None:
         raise SimulationError("a sampled run needs a controller")
-    duration_s = as_positive("duration", duration_s, "s", SimulationError)
     h = implementation.sample_time
-    count = int(np.floor(duration_s / h + 1e-9)) + 1
-    time = h * np.arange(count)
+    time = time_grid(duration_s, h)  # (which checks the duration)
+    count = time.size
     n_p, r = loop._n_plant, len(loop.plant.input_names)
     z = _start(loop, initial_state, n_p)
     digital = DigitalController(loop.controller.realization, implementation)
