@@ -1,4 +1,5 @@
-"""How much memory this machine has free, so that a long run can be refused before it starts."""
+"""How much memory this machine has free, and how long a run is estimated to take, so that a run
+too large or too long can be refused before it starts."""
 
 from __future__ import annotations
 
@@ -6,8 +7,8 @@ import contextlib
 import os
 from collections.abc import Iterator
 
-__all__ = ["MEMORY_FRACTION", "available_memory_bytes", "check_fits", "format_bytes", "format_count",
-           "out_of_memory_as"]
+__all__ = ["MEMORY_FRACTION", "available_memory_bytes", "check_duration", "check_fits", "format_bytes",
+           "format_count", "format_duration", "out_of_memory_as"]
 
 #: A run is refused when its estimate exceeds this fraction of the memory available (the rest: the
 #: interpreter, the libraries and the other programs).
@@ -42,6 +43,28 @@ def format_count(count: float) -> str:
     if count != count or count in (float("inf"), float("-inf")) or abs(count) >= 1e15:
         return f"{float(count):.3g}"
     return f"{int(count):,}"
+
+
+def format_duration(seconds: float) -> str:
+    """``0.5 s``, ``40 s``, ``12 min``, ``5.6 h``, ``3.1 days``, ``120 days`` (two significant digits, no
+    exponent: an estimate)."""
+
+    def digits(value: float) -> str:
+        return f"{value:.2g}" if value < 100 else f"{value:.0f}"
+
+    for unit, scale, above in (("days", 86400.0, 2 * 86400.0), ("h", 3600.0, 5400.0), ("min", 60.0, 60.0)):
+        if seconds >= above:
+            return f"{digits(seconds / scale)} {unit}"
+    return f"{digits(seconds)} s"
+
+
+def check_duration(estimate_s: float, limit_s: float, what: str, error: type[Exception], advice: str = "") -> None:
+    """Raise ``error`` when a run estimated at ``estimate_s`` exceeds ``limit_s``, as ``"{what} would take
+    about 5.6 h{advice}"``: ``what`` says what would take that long and where (``"the sweep on 1
+    process"``), ``advice`` how to run it anyway or shrink it. The refusal of work too long, as
+    :func:`check_fits` is of work too large."""
+    if not estimate_s <= limit_s:
+        raise error(f"{what} would take about {format_duration(estimate_s)}{advice}")
 
 
 def check_fits(needed_bytes: float, what: str, error: type[Exception], advice: str = "") -> None:

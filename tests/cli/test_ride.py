@@ -159,3 +159,81 @@ def test_a_measured_track_file_rides(tmp_path, capsys):
     bad.write_text("x,y\n0,0\n")
     assert main(["ride", "--track", str(bad), "--no-simulation"]) == 2
     assert "must start with the header position_m,alignment_m" in capsys.readouterr().err
+
+
+#: The figures of a ride's seeded simulation in ``railcar ride --json``, in their order (the keys the
+#: command has always written): every simulation has them, and the active controllers with a force
+#: limit also the share of time at the limit.
+SIMULATION_KEYS = ("duration_s", "time_step_s", "settling_s", "car_lateral_acc_rms_m_s2",
+                   "car_lateral_acc_weighted_rms_m_s2", "wz_lateral", "n_mv", "wheelset_track_relative_rms_m",
+                   "flange_contact_fraction", "control_force_rms_n")
+
+
+def test_a_ride_simulation_is_a_typed_record_with_the_json_keys_of_old():
+    """Issue 20: results crossing a module as typed objects. ``RideEntry.simulation`` is a frozen
+    :class:`~railcar.studies.ride.RideSimulation` whose ``to_dict()`` gives exactly the keys above;
+    the share of time at the force limit only where there is one; a failed run only its error."""
+    import dataclasses
+
+    from railcar.studies.ride import RideSimulation, SimulationFailure
+
+    figures = dict(zip(SIMULATION_KEYS, (60.0, 1e-3, 5.0, 0.3, 0.2, 2.5, None, 2e-3, 0.01, 0.0), strict=True))
+    passive = RideSimulation(**figures)
+    assert tuple(passive.to_dict()) == SIMULATION_KEYS and passive.to_dict() == figures
+    limited = RideSimulation(**figures, force_limit_fraction=0.25)
+    assert limited.to_dict() == figures | {"force_limit_fraction": 0.25}
+    assert list(limited.to_dict())[-1] == "force_limit_fraction"
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        passive.n_mv = 1.0
+    assert SimulationFailure("the force limit was reached").to_dict() == {"error": "the force limit was reached"}
+
+
+@pytest.mark.slow
+def test_ride_json_holds_each_simulation_as_before(capsys):
+    """The simulation of each controller in ``railcar ride --json``: the keys above (the passive car
+    in continuous time at 1 ms, skyhook at the hardware's 1 kHz with the share at its force limit),
+    the settling time min(5 s, 0.1 x duration), and no simulation for a design the sampled loop
+    cannot run (the paper's, at 1 kHz)."""
+    from railcar.studies.ride import RideSimulation
+
+    assert main(["ride", "--controllers", "passive,colocated,skyhook", "--duration", "8", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    entries = {e["controller"]: e for e in data["controllers"]}
+    passive, skyhook = entries["passive"]["simulation"], entries["skyhook@wheelset"]["simulation"]
+    assert tuple(passive) == SIMULATION_KEYS
+    assert tuple(skyhook) == (*SIMULATION_KEYS, "force_limit_fraction")
+    assert passive["time_step_s"] == 1e-3
+    assert skyhook["time_step_s"] == pytest.approx(1 / DEFAULT_HARDWARE.implementation.sample_rate_hz, rel=1e-12)
+    assert passive["settling_s"] == pytest.approx(min(5.0, 0.1 * 8)) and passive["duration_s"] == 8.0
+    assert passive["control_force_rms_n"] == 0.0 and 0.0 <= skyhook["force_limit_fraction"] <= 1.0
+    assert entries["sliding-manifold@wheelset"]["simulation"] is None
+    assert entries["sliding-manifold@wheelset"]["sampled_stable"] is False
+    assert RideSimulation(**passive).to_dict() == passive  # the JSON is the record's, field for field
+
+
+def test_the_ride_figures_are_a_typed_record_with_the_json_keys_of_old(default_vehicle):
+    """``RideResponse.figures``: the worst floor point and wheelset as a frozen record (issue 20), each
+    the largest of the per-point values, written out here; ``summary()`` (in ``railcar ride --json``
+    and read by the robustness sweep) is its ``to_dict()``, under the keys it always had."""
+    import dataclasses
+
+    from railcar.evaluation.ride import RideFigures, ride_response
+    from railcar.excitation.track import track_spectrum
+
+    plant = build_plant(default_vehicle, 200 / 3.6, "wheelset")
+    response = ride_response(None, plant, track_spectrum("erri-low"))
+    figures = response.figures
+    assert isinstance(figures, RideFigures) and figures.stable
+    assert figures.wz_lateral == max(response.floor_wz.values())
+    assert figures.n_mv == max(response.floor_n_mv.values())
+    assert figures.car_lateral_acc_rms_m_s2 == max(response.floor_rms_m_s2.values())
+    assert figures.car_lateral_acc_weighted_rms_m_s2 == max(response.floor_wd_rms_m_s2.values())
+    assert figures.wheelset_track_relative_rms_m == max(response.relative_rms_m.values())
+    assert figures.flange_contact_probability == max(response.flange_probability.values())
+    assert figures.control_force_rms_n == 0.0  # the passive car
+    assert tuple(response.summary()) == ("stable", "wz_lateral", "n_mv", "car_lateral_acc_rms_m_s2",
+                                         "car_lateral_acc_weighted_rms_m_s2", "wheelset_track_relative_rms_m",
+                                         "flange_contact_probability", "control_force_rms_n")
+    assert response.summary() == dataclasses.asdict(figures)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        figures.n_mv = 0.0

@@ -173,3 +173,26 @@ def test_bad_grids_and_inputs_are_refused():
                                 (True, "bool True")):
         with pytest.raises(SimulationError, match=f"chunk length .*{named}"):
             propagate(discretize(A, B, 0.1), np.zeros((3, 1)), chunk_length=chunk_length)
+
+
+def test_propagate_returns_named_states_and_outputs():
+    """A typed result where it crosses a module (issue 20): ``Propagation(states, outputs)``, a named
+    tuple, so that ``states, outputs = propagate(...)`` still unpacks; each field against scipy's
+    dlsim of the same zero-order-hold system, ``None`` where it was not asked for."""
+    from railcar.lti import Propagation
+
+    A, B, C, D = well_conditioned_system(n=6, m=2, p=3, seed=5)
+    rng = np.random.default_rng(6)
+    U = rng.standard_normal((200, 2))
+    system = discretize(A, B, 1e-3, "zoh")
+    result = propagate(system, U, output_matrix=C, feedthrough=D)
+    assert isinstance(result, Propagation) and isinstance(result, tuple) and result._fields == ("states", "outputs")
+    _, expected_outputs, expected_states = scipy.signal.dlsim((system.Phi, system.Gamma_0, C, D, 1e-3), U)
+    assert relative_difference(result.states, expected_states) < 1e-10
+    assert relative_difference(result.outputs, expected_outputs) < 1e-10
+    states, outputs = result
+    assert states is result.states and outputs is result.outputs
+    only_outputs = propagate(system, U, output_matrix=C, return_states=False)
+    assert only_outputs.states is None  # and no feedthrough given: C x alone
+    assert relative_difference(only_outputs.outputs, expected_outputs - U @ D.T) < 1e-10
+    assert propagate(system, U, return_states=False) == Propagation(None, None)

@@ -1,26 +1,39 @@
-"""``railcar robustness``: fixed controllers over uncertain vehicles and speeds, here or on a cluster."""
+"""``railcar robustness``: fixed controllers over uncertain vehicles and speeds, here or on a cluster.
+
+Before the work (:func:`~railcar.cli.common.run_study`) the sweep's memory is checked and its
+computing time estimated (:func:`time_estimate_s`, from the costs measured on this project's
+machine: :data:`ROW_SECONDS`); both are the work estimate shown on stderr, and a sweep estimated to
+take longer than ``--max-hours`` (:data:`DEFAULT_MAX_HOURS` unless given) is refused in one line.
+"""
 
 from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
 
 import click
 
 from ..errors import DisturbanceError, ExperimentError
 from ..excitation.track import track_names_text
+from ..memory import check_duration, format_bytes, format_count, format_duration
 from ..parallel import check_scheduler_address, check_workers
 from ..studies.robustness import (
     DEFAULT_ROBUSTNESS_CONTROLLERS,
+    MAX_REAL,
+    STORE_NAME,
     RobustnessConfig,
+    RobustnessResult,
     check_resumable,
     robustness_steps,
     run_robustness,
 )
-from ..vehicle import load_vehicle
 from ..vehicle.uncertainty import SAMPLING_METHODS
 from .common import (
     HARDWARE_OPTIONS,
+    StudyOutput,
     cases_from_options,
     controller_options,
-    given,
     hardware_from_options,
     hardware_options,
     json_option,
@@ -28,13 +41,158 @@ from .common import (
     kmh,
     not_with,
     params_option,
-    print_result,
+    run_study,
     speed_list,
     text_cell,
 )
-from .session import Progress
 
 DEFAULTS = RobustnessConfig()
+
+#: A sweep estimated (:func:`time_estimate_s`) to take longer than this many hours is refused unless
+#: ``--max-hours`` allows it: the default sweep takes minutes, and hours are asked for by name.
+DEFAULT_MAX_HOURS = 2.0
+#: Computing time of one row of the table (one sample, one controller, one speed) on one process, s,
+#: by design method: ``time.process_time`` of :func:`~railcar.studies.robustness.evaluate_vehicle`
+#: (CPU time, which the other programs of a busy machine do not inflate), the median over 11 samples
+#: of the default uncertainty model at 200 and 300 km/h with the default hardware, on the 2-core AMD
+#: EPYC this project is developed on, rounded up. A sliding-manifold row is mostly its eps scan.
+ROW_SECONDS = {"passive": 0.003, "sliding-manifold": 0.07, "sliding-manifold-constrained": 0.08, "lqg": 0.025,
+               "hinf": 0.03, "skyhook": 0.02}
+#: The cost of a row of a method not measured here (a new entry of the registry): the dearest measured.
+UNMEASURED_ROW_SECONDS = max(ROW_SECONDS.values())
+#: What ``--ride`` adds to a row (its ride from the frequency domain, on a stable loop), s, measured
+#: as :data:`ROW_SECONDS` (75 to 140 ms).
+RIDE_ROW_SECONDS = 0.15
+#: Computing time of each controller's design on the nominal vehicle, s, measured as
+#: :data:`ROW_SECONDS` where it is more than half a second (H-infinity: 63 s on the wheelset layout,
+#: 119 s on the bogie layout; the constrained sliding-manifold search: 2.2 s).
+DESIGN_SECONDS = {"hinf": 120.0, "sliding-manifold-constrained": 3.0}
+#: The design of any other method, s.
+OTHER_DESIGN_SECONDS = 0.5
+#: Computing time of each stage after the samples, once per controller, s, measured as
+#: :data:`ROW_SECONDS` (the largest over every method of the registry on both layouts, rounded up):
+#: the worst-case search (1.6 to 3.7 s), the closed-loop critical speeds, fixed and scheduled (up to
+#: 1.0 s), the stability map (0.3 to 0.8 s).
+STAGE_SECONDS = {"worst_case": 4.0, "critical_speeds": 1.2, "stability_map": 0.8}
+
+
+def _method(label: str) -> str:
+    from ..controllers import controller_case
+
+    return controller_case(label).method
+
+
+def sample_seconds(config: RobustnessConfig) -> float:
+    """Computing time of one sample on one process, s: a row per controller and speed
+    (:data:`ROW_SECONDS`, and :data:`RIDE_ROW_SECONDS` more each with ``ride_track``)."""
+    ride = RIDE_ROW_SECONDS if config.ride_track is not None else 0.0
+    return len(config.speeds_m_s) * sum(ROW_SECONDS.get(_method(label), UNMEASURED_ROW_SECONDS) + ride
+                                        for label in config.controllers)
+
+
+def fixed_seconds(config: RobustnessConfig) -> float:
+    """Computing time of what does not grow with the samples, s: each controller's design
+    (:data:`DESIGN_SECONDS`) and the stages after the samples it runs (:data:`STAGE_SECONDS`)."""
+    stages = sum(seconds for stage, seconds in STAGE_SECONDS.items() if getattr(config, stage))
+    return sum(DESIGN_SECONDS.get(_method(label), OTHER_DESIGN_SECONDS) + stages for label in config.controllers)
+
+
+def _processes(config: RobustnessConfig) -> int:
+    """The processes the estimate is shared by: the local workers (on a cluster, one worker's time)."""
+    return 1 if config.scheduler is not None else config.workers
+
+
+def time_estimate_s(config: RobustnessConfig, finished: int = 0) -> float:
+    """How long the sweep takes, s: ``samples - finished`` samples of :func:`sample_seconds` and the
+    :func:`fixed_seconds`, shared by the local processes (with a scheduler: one worker's time). An
+    estimate from the costs measured on this project's machine (:data:`ROW_SECONDS`), not a bound: a
+    slower or busier machine takes longer."""
+    left = max(config.samples - finished, 0)
+    return (left * sample_seconds(config) + fixed_seconds(config)) / _processes(config)
+
+
+def finished_samples(out_dir: str | os.PathLike[str]) -> int:
+    """The whole lines after the header of the sweep kept in ``out_dir``: its finished samples, for the
+    estimate (the lines themselves are checked when the sweep resumes), counted a block at a time."""
+    count = 0
+    with open(Path(out_dir) / STORE_NAME, "rb") as stream:
+        while block := stream.read(1 << 20):
+            count += block.count(b"\n")
+    return max(count - 1, 0)  # a last line without its newline is one a killed run was writing
+
+
+def _max_hours(context: click.Context, parameter: click.Parameter, value: float | None) -> float | None:
+    if value is not None and not value > 0:
+        raise ExperimentError(f"--max-hours is the longest a sweep may be estimated to take [h], a positive "
+                              f"number (inf: no limit), got {value:g}")
+    return value
+
+
+def _where(config: RobustnessConfig) -> str:
+    if config.scheduler is not None:
+        return f"on {config.scheduler}"
+    return f"on {config.workers} process{'es' if config.workers > 1 else ''}"
+
+
+def _sweep(config: RobustnessConfig) -> str:
+    def plural(count: int, noun: str) -> str:
+        return f"{format_count(count)} {noun}{'' if count == 1 else 's'}"
+
+    return (f"{plural(config.samples, 'sample')} x {plural(len(config.controllers), 'controller')} x "
+            f"{plural(len(config.speeds_m_s), 'speed')}")
+
+
+class _WorkEstimate:
+    """The sweep's memory and time, checked before the work (:meth:`check`) and shown as the work
+    estimate (:meth:`describe`)."""
+
+    def __init__(self, out_dir: str | None, resume: bool, max_hours: float) -> None:
+        self.out_dir, self.resume, self.max_hours = out_dir, resume, max_hours
+        self.memory_bytes = self.seconds = 0.0
+        self.finished = 0
+
+    def check(self, config: RobustnessConfig) -> None:
+        """The memory (:meth:`RobustnessConfig.check_memory`), then the time against ``--max-hours``."""
+        from ..vehicle import load_uncertainty
+
+        model = load_uncertainty(config.uncertainty)
+        in_folder = self.out_dir is not None
+        config.check_memory(model, in_folder)
+        self.memory_bytes = config.memory_estimate_bytes(model, in_folder)
+        self.finished = min(finished_samples(self.out_dir), config.samples) if self.resume and in_folder else 0
+        self.seconds = time_estimate_s(config, self.finished)
+        left = (f"the {format_count(config.samples - self.finished)} samples left of " if self.resume else "")
+        if config.scheduler is not None:
+            share, shrink = " (one worker's time: the cluster's workers share it)", "fewer --samples"
+        else:
+            share, shrink = "", "fewer --samples or more --workers"
+        check_duration(self.seconds, self.max_hours * 3600.0, f"{left}the sweep of {_sweep(config)} {_where(config)}",
+                       ExperimentError, f", more than --max-hours {self.max_hours:g}{share}: give --max-hours "
+                       f"{math.ceil(self.seconds / 3600.0)} to run it, or {shrink}")
+
+    def describe(self, config: RobustnessConfig) -> str:
+        left = f" for the {format_count(config.samples - self.finished)} samples left" if self.finished else ""
+        return (f"{config.samples} vehicles x {len(config.controllers)} controllers x {len(config.speeds_m_s)} "
+                f"speeds {_where(config)}: about {format_duration(self.seconds)}{left} and "
+                f"{format_bytes(self.memory_bytes)} of memory")
+
+
+def _output() -> StudyOutput:
+    """``--out``: robustness.csv, .json, .md and one step per figure written."""
+    from ..output.robustness import ROBUSTNESS_FIGURES, write_robustness
+
+    return StudyOutput(len(ROBUSTNESS_FIGURES), write_robustness)
+
+
+def _warn_failed(result: RobustnessResult, config: RobustnessConfig) -> None:
+    """One warning line when some samples failed (not all of them: run_robustness refuses a sweep in
+    which every sample failed)."""
+    failed = result.failed_samples()
+    if failed:
+        first = min(failed)
+        click.echo(f"railcar: warning: {len(failed)} of {config.samples} samples failed and "
+                   f"{'is' if len(failed) == 1 else 'are'} left out of the summary (the first, sample {first}: "
+                   f"{failed[first]})", err=True)
 
 
 @click.command()
@@ -60,13 +218,16 @@ DEFAULTS = RobustnessConfig()
 @click.option("--out", "out_dir", default=None, metavar="DIR",
               help="keep every finished sample in DIR/samples.jsonl and write the table, summary and figures there")
 @click.option("--resume", is_flag=True, default=False, help="continue the sweep kept in --out")
+@click.option("--max-hours", type=float, default=None, metavar="HOURS", callback=_max_hours,
+              help="refuse a sweep whose time estimate (shown on stderr with its memory) is above HOURS; on a "
+                   f"cluster, one worker's time; inf: no limit  [default: {DEFAULT_MAX_HOURS:g}]")
 @hardware_options
 @params_option
 @json_option
 def robustness(samples: int | None, uncertainty: str | None, method: str | None, controllers: str | None,
                sensors: str | None, speed: float | None, speeds: str | None, ride_track: str | None,
                no_worst_case: bool, corners: int | None, no_speed_search: bool, workers: int | None,
-               scheduler: str | None, seed: int | None, out_dir: str | None, resume: bool,
+               scheduler: str | None, seed: int | None, out_dir: str | None, resume: bool, max_hours: float | None,
                vehicle_source: str | None, as_json: bool, **hardware: object) -> None:
     """Fixed controllers (designed on the nominal vehicle) over uncertain vehicles: stability, sampled
     loop, eps_0, H2 figures, worst case, closed-loop critical speeds."""
@@ -98,32 +259,14 @@ def robustness(samples: int | None, uncertainty: str | None, method: str | None,
         "workers": workers, "scheduler": scheduler,
         "hardware": hardware_from_options({key: hardware[key] for key in HARDWARE_OPTIONS}),
     }
-    config = RobustnessConfig(**given(settings))
-    vehicle = load_vehicle(vehicle_source)
-    where = f"on {scheduler}" if scheduler else f"on {config.workers} process{'es' if config.workers > 1 else ''}"
-    steps = robustness_steps(config)
-    if out_dir is not None:  # one step per figure written
-        from ..output.robustness import ROBUSTNESS_FIGURES
-
-        steps += len(ROBUSTNESS_FIGURES)
-    with Progress(steps, "robustness", f"{config.samples} vehicles x {len(config.controllers)} controllers x "
-                  f"{len(config.speeds_m_s)} speeds {where}") as progress:
-        result = run_robustness(vehicle, config, out_dir, resume, progress)
-        written = []
-        if out_dir is not None:
-            from ..output.robustness import write_robustness
-
-            written = write_robustness(result, out_dir, progress)
-    failed = result.failed_samples()
-    if failed:  # not all of them: run_robustness refuses a sweep in which every sample failed
-        first = min(failed)
-        click.echo(f"railcar: warning: {len(failed)} of {config.samples} samples failed and "
-                   f"{'is' if len(failed) == 1 else 'are'} left out of the summary (the first, sample {first}: "
-                   f"{failed[first]})", err=True)
-    data = result.to_dict()
-    if as_json:
-        print_result(data, written)
+    estimate = _WorkEstimate(out_dir, resume, DEFAULT_MAX_HOURS if max_hours is None else max_hours)
+    study = run_study("robustness", RobustnessConfig, settings, vehicle_source, check=estimate.check,
+                      steps=robustness_steps, describe=estimate.describe,
+                      run=lambda vehicle, config, progress: run_robustness(vehicle, config, out_dir, resume, progress),
+                      out_dir=out_dir, output=_output, as_json=as_json, done=_warn_failed)
+    if study is None:
         return
+    config, vehicle, data, written = study.config, study.vehicle, study.data, study.written
     click.echo(f"{vehicle.name}: {config.samples} vehicles ({config.method}, seed {config.seed}) at "
                f"{kmh(config.speeds_m_s[0])} km/h, controllers designed on the nominal vehicle"
                + (f" ({data['resumed_samples']} resumed)" if data["resumed_samples"] else "") + ":")
@@ -138,7 +281,7 @@ def robustness(samples: int | None, uncertainty: str | None, method: str | None,
         critical = critical_speed_text(speeds.get("fixed", speeds))
         click.echo(f"  {s['controller']:30} {text_cell(s['fraction_stable']):>7} "
                    f"{text_cell(s['worst_max_real_eigenvalue']):>9} "
-                   f"{text_cell(worst_case.get('max_real_eigenvalue_per_s')):>9} "
+                   f"{text_cell(worst_case.get(MAX_REAL.key)):>9} "
                    f"{text_cell(s.get('fraction_sampled_stable')):>8} {critical:>16}")
     if written:
         click.echo(f"wrote {len(written)} files to {out_dir}: {', '.join(path.name for path in written)}")

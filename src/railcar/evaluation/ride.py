@@ -24,7 +24,7 @@ the flange clearance (the relative displacement is Gaussian, zero-mean:
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
@@ -41,6 +41,7 @@ from .comfort import WEIGHTINGS, mean_comfort_from_psd, sperling_weighting, sper
 __all__ = [
     "DEFAULT_FLANGE_CLEARANCE_M",
     "RIDE_POINTS",
+    "RideFigures",
     "RideResponse",
     "TrackLoop",
     "force_rms",
@@ -113,6 +114,28 @@ def _plant_responses(plant: RailcarPlant, frequencies: np.ndarray, delays: np.nd
 
 
 @dataclass(frozen=True)
+class RideFigures:
+    """The ride's headline figures: the worst floor point and wheelset of a :class:`RideResponse` (SI
+    units; ``nan`` for an unstable loop), under the names ``railcar ride --json`` prints."""
+
+    stable: bool
+    #: Sperling's lateral Wz
+    wz_lateral: float
+    #: the lateral part of EN 12299's N_MV
+    n_mv: float
+    car_lateral_acc_rms_m_s2: float
+    #: ISO 2631's Wd-weighted rms
+    car_lateral_acc_weighted_rms_m_s2: float
+    wheelset_track_relative_rms_m: float
+    flange_contact_probability: float
+    #: the largest rms control force (0 for the passive car)
+    control_force_rms_n: float
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+@dataclass(frozen=True)
 class RideResponse:
     """The PSDs and rms values of one loop on one track (SI units; see the module docstring)."""
 
@@ -132,18 +155,20 @@ class RideResponse:
     control_force_rms_n: dict[str, float]
     flange_clearance_m: float
 
+    @property
+    def figures(self) -> RideFigures:
+        """The worst floor point and wheelset (:class:`RideFigures`)."""
+        return RideFigures(
+            stable=self.stable, wz_lateral=max(self.floor_wz.values()), n_mv=max(self.floor_n_mv.values()),
+            car_lateral_acc_rms_m_s2=max(self.floor_rms_m_s2.values()),
+            car_lateral_acc_weighted_rms_m_s2=max(self.floor_wd_rms_m_s2.values()),
+            wheelset_track_relative_rms_m=max(self.relative_rms_m.values()),
+            flange_contact_probability=max(self.flange_probability.values()),
+            control_force_rms_n=max(self.control_force_rms_n.values()) if self.control_force_rms_n else 0.0)
+
     def summary(self) -> dict[str, Any]:
-        """The worst floor point and wheelset, under the names ``railcar ride --json`` prints."""
-        return {
-            "stable": self.stable,
-            "wz_lateral": max(self.floor_wz.values()),
-            "n_mv": max(self.floor_n_mv.values()),
-            "car_lateral_acc_rms_m_s2": max(self.floor_rms_m_s2.values()),
-            "car_lateral_acc_weighted_rms_m_s2": max(self.floor_wd_rms_m_s2.values()),
-            "wheelset_track_relative_rms_m": max(self.relative_rms_m.values()),
-            "flange_contact_probability": max(self.flange_probability.values()),
-            "control_force_rms_n": max(self.control_force_rms_n.values()) if self.control_force_rms_n else 0.0,
-        }
+        """:attr:`figures` by name, as ``railcar ride --json`` prints them."""
+        return self.figures.to_dict()
 
     def to_dict(self) -> dict[str, Any]:
         return {"controller": self.controller, "speed_m_s": self.speed_m_s} | self.summary() | {

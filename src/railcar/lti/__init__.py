@@ -15,6 +15,7 @@ from .polynomial import determinant_roots, polynomial_from_roots
 from .simulation import (
     HOLDS,
     DiscreteSystem,
+    Propagation,
     SimulationResult,
     discretize,
     propagate,
@@ -49,6 +50,7 @@ __all__ = [
     "LoopMargins",
     "NamedSystem",
     "Plant",
+    "Propagation",
     "RelativeDegree",
     "SimulationResult",
     "StateSpaceRealization",

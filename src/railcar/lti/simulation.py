@@ -46,6 +46,7 @@ import math
 import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 import scipy.linalg
@@ -61,6 +62,7 @@ from .named import NamedSystem
 __all__ = [
     "HOLDS",
     "DiscreteSystem",
+    "Propagation",
     "SimulationResult",
     "check_samples_fit",
     "discretize",
@@ -162,14 +164,24 @@ def default_chunk_length(states: int, inputs: int, outputs: int) -> int:
     return int(np.clip(round(np.sqrt(CHUNK_FACTOR * states**2 / max(inputs * outputs, 1))), low, high))
 
 
+class Propagation(NamedTuple):
+    """What :func:`propagate` returns: the states and the outputs on the grid, each ``None`` when not
+    asked for (a tuple: ``states, outputs = propagate(...)``)."""
+
+    #: ``(N, n)``, or ``(S, N, n)`` for ``S`` signals; ``None`` with ``return_states=False``
+    states: np.ndarray | None
+    #: ``C x + D w``, ``(N, p)`` or ``(S, N, p)``; ``None`` without an output matrix
+    outputs: np.ndarray | None
+
+
 def propagate(system: DiscreteSystem, inputs: np.ndarray, x0: np.ndarray | None = None,
               output_matrix: np.ndarray | None = None, return_states: bool = True,
-              chunk_length: int | None = None, feedthrough: np.ndarray | None = None
-              ) -> tuple[np.ndarray | None, np.ndarray | None]:
+              chunk_length: int | None = None, feedthrough: np.ndarray | None = None) -> Propagation:
     """States ``(N, n)`` and outputs ``C x + D w`` ``(N, p)`` on the grid for inputs ``(N, m)``.
 
     ``inputs`` may also be ``(S, N, m)``: ``S`` signals for the same system, computed in the same
-    products; results are then ``(S, N, .)``. Returns ``(states or None, outputs or None)``.
+    products; results are then ``(S, N, .)``. Returns a :class:`Propagation` ``(states or None,
+    outputs or None)``.
     """
     system = as_instance("system", system, DiscreteSystem, "a DiscreteSystem (railcar.lti.discretize)",
                          SimulationError)
@@ -209,7 +221,7 @@ def propagate(system: DiscreteSystem, inputs: np.ndarray, x0: np.ndarray | None 
         rows.append(C)
         feed.append(D)
     if not rows:
-        return None, None
+        return Propagation(None, None)
     with one_blas_thread():
         stacked = _lifted_outputs(system.Phi, system.Gamma_0, system.Gamma_1, np.vstack(rows), np.vstack(feed),
                                   signals, starts, chunk_length or default_chunk_length(n, m, sum(map(len, rows))))
@@ -218,7 +230,7 @@ def propagate(system: DiscreteSystem, inputs: np.ndarray, x0: np.ndarray | None 
     if not batched:
         states = None if states is None else states[0]
         outputs = None if outputs is None else outputs[0]
-    return states, outputs
+    return Propagation(states, outputs)
 
 
 def _lifted_blocks(Phi: np.ndarray, G0: np.ndarray, C: np.ndarray, D: np.ndarray, L: int

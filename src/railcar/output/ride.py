@@ -9,8 +9,10 @@ from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
+from ..evaluation.ride import RideFigures
 from ..files import staged_folder, write_text
 from ..studies.ride import RideEntry, RideResult
 from ..units import m_s_to_kmh
@@ -137,10 +139,10 @@ def ride_speed_figure(result: RideResult) -> Figure:
         if not points:
             continue
         speeds = np.array([m_s_to_kmh(v) for v, _ in points])
-        summaries = [r.summary() for _, r in points]
+        figures = [r.figures for _, r in points]
         style = {"color": _COLOURS[k % len(_COLOURS)], "marker": "o", "label": name}
-        top.plot(speeds, [s["wz_lateral"] for s in summaries], **style)
-        bottom.plot(speeds, [s["n_mv"] for s in summaries], **style)
+        top.plot(speeds, [f.wz_lateral for f in figures], **style)
+        bottom.plot(speeds, [f.n_mv for f in figures], **style)
     top.set_ylabel("Sperling Wz (lateral)")
     bottom.set_ylabel("EN 12299 N_MV (lateral part)")
     bottom.set_xlabel("speed [km/h]")
@@ -160,19 +162,21 @@ def ride_equal_force_figure(result: RideResult) -> Figure:
     equal = {e.name: e for e in _stable(result.equal_force)}
     names = [n for n in designed if n in equal]
     x = np.arange(len(names))
-    for axes, key, label in ((left, "car_lateral_acc_weighted_rms_m_s2", "Wd-weighted floor acc. rms [m/s$^2$]"),
-                             (right, "flange_contact_probability", "P(|wheelset - track| > clearance)")):
-        axes.bar(x - 0.2, [designed[n].response.summary()[key] for n in names], 0.4, label="designed gain")
-        axes.bar(x + 0.2, [equal[n].response.summary()[key] for n in names], 0.4,
+    shown: tuple[tuple[Axes, Callable[[RideFigures], float], str], ...] = (
+        (left, lambda f: f.car_lateral_acc_weighted_rms_m_s2, "Wd-weighted floor acc. rms [m/s$^2$]"),
+        (right, lambda f: f.flange_contact_probability, "P(|wheelset - track| > clearance)"))
+    for axes, figure_of, label in shown:
+        axes.bar(x - 0.2, [figure_of(designed[n].response.figures) for n in names], 0.4, label="designed gain")
+        axes.bar(x + 0.2, [figure_of(equal[n].response.figures) for n in names], 0.4,
                  label=f"equal force {result.equal_force_n / 1e3:.3g} kN" if result.equal_force_n else "equal force")
         axes.set_xticks(x, names, rotation=30, ha="right", fontsize=8)
         axes.set_ylabel(label)
         axes.grid(True, axis="y", alpha=0.3)
     passive = next((e for e in result.at(result.config.speed_m_s) if e.name == "passive" and e.response), None)
     if passive is not None and passive.response.stable:
-        left.axhline(passive.response.summary()["car_lateral_acc_weighted_rms_m_s2"], color="k", linestyle=":",
+        left.axhline(passive.response.figures.car_lateral_acc_weighted_rms_m_s2, color="k", linestyle=":",
                      label="passive")
-        right.axhline(passive.response.summary()["flange_contact_probability"], color="k", linestyle=":")
+        right.axhline(passive.response.figures.flange_contact_probability, color="k", linestyle=":")
     left.legend(fontsize=8)
     return figure
 

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from typing import Any
 
 import numpy as np
@@ -61,8 +61,8 @@ from ..units import as_positive, as_speed, m_s_to_kmh
 from ..vehicle import VehicleParameters
 from .designs import design_controller, evaluation_plant
 
-__all__ = ["RideConfig", "RideEntry", "RideResult", "equal_force_gain", "ride_steps",
-           "run_ride", "track_source"]
+__all__ = ["RideConfig", "RideEntry", "RideResult", "RideSimulation", "SimulationFailure", "equal_force_gain",
+           "ride_steps", "run_ride", "track_source"]
 
 #: The time step of the passive car's continuous simulation, s.
 PASSIVE_SIMULATION_STEP_S = 1.0e-3
@@ -109,13 +109,50 @@ class RideConfig:
 
 
 @dataclass(frozen=True)
+class RideSimulation:
+    """The figures of one seeded simulation (:func:`_simulate`), after the start from rest: the worst
+    floor point and wheelset, SI units. ``n_mv`` is ``None`` when less than one 5 s window is left;
+    ``force_limit_fraction`` (the share of samples at which a commanded force reached the limit) is
+    there only for an active controller with a force limit."""
+
+    duration_s: float
+    time_step_s: float
+    settling_s: float
+    car_lateral_acc_rms_m_s2: float
+    car_lateral_acc_weighted_rms_m_s2: float
+    wz_lateral: float
+    n_mv: float | None
+    wheelset_track_relative_rms_m: float
+    flange_contact_fraction: float
+    control_force_rms_n: float
+    force_limit_fraction: float | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        """The figures by name, in the order above (``force_limit_fraction`` only where there is one)."""
+        data = {item.name: getattr(self, item.name) for item in fields(self)}
+        if self.force_limit_fraction is None:
+            del data["force_limit_fraction"]
+        return data
+
+
+@dataclass(frozen=True)
+class SimulationFailure:
+    """A simulation the digital implementation refused to run (its error)."""
+
+    error: str
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"error": self.error}
+
+
+@dataclass(frozen=True)
 class RideEntry:
     """One controller at one speed: its stationary ride, a simulation, or why it has none."""
 
     name: str
     speed_m_s: float
     response: RideResponse | None = field(repr=False)
-    simulation: dict[str, Any] | None = None
+    simulation: RideSimulation | SimulationFailure | None = None
     sampled_stable: bool | None = None
     error: str | None = None
     output_gain: float = 1.0
@@ -126,7 +163,8 @@ class RideEntry:
                 "output_gain": self.output_gain, "sampled_stable": self.sampled_stable}
         if self.response is None:
             return base | {"stable": False, "designed": False, "error": self.error}
-        data = base | {"designed": True} | self.response.to_dict() | {"simulation": self.simulation}
+        simulation = None if self.simulation is None else self.simulation.to_dict()
+        data = base | {"designed": True} | self.response.to_dict() | {"simulation": simulation}
         data["controller"] = self.name
         return {key: (None if isinstance(value, float) and not np.isfinite(value) else value)
                 for key, value in data.items()}
@@ -192,8 +230,9 @@ def _design(name: str, vehicle: VehicleParameters, speed: float, hardware: Hardw
 
 
 def _simulate(controller: Controller | None, plant: RailcarPlant, track: TrackIrregularity | MeasuredTrack,
-              config: RideConfig) -> tuple[dict[str, Any] | None, bool | None]:
-    """The seeded run: (figures, sampled loop stable)."""
+              config: RideConfig) -> tuple[RideSimulation | SimulationFailure | None, bool | None]:
+    """The seeded run: (its figures, or why it failed, or ``None`` for an unstable sampled loop;
+    whether the sampled loop is stable, ``None`` for the passive car)."""
     speed = plant.speed_m_s
     delays = list(wheelset_delays(plant.vehicle, speed).values())
     implementation = config.hardware.implementation
@@ -215,7 +254,7 @@ def _simulate(controller: Controller | None, plant: RailcarPlant, track: TrackIr
                                         implementation, plant,
                                         track=lambda t: track.wheelset_signals(t, speed, delays))
         except DigitalImplementationError as error:
-            return {"error": str(error)}, True
+            return SimulationFailure(str(error)), True
         forces = [run.signal(f"f_{i}") if plant.actuator is not None else run.signal(f"u_{i}") for i in range(1, 5)]
     settle = int(min(5.0, 0.1 * config.duration_s) / dt)  # the start from rest
     floor = {n: run.signal(n)[settle:] for n in FLOOR_ACCELERATIONS}
@@ -224,20 +263,21 @@ def _simulate(controller: Controller | None, plant: RailcarPlant, track: TrackIr
     relative = {n: run.signal(n)[settle:] for n in RELATIVE_DISPLACEMENTS}
     clearance = config.flange_clearance_m
     limit = implementation.force_limit_n
-    figures: dict[str, Any] = {
-        "duration_s": config.duration_s, "time_step_s": dt, "settling_s": settle * dt,
-        "car_lateral_acc_rms_m_s2": max(rms(x) for x in floor.values()),
-        "car_lateral_acc_weighted_rms_m_s2": max(rms(x) for x in weighted.values()),
-        "wz_lateral": float(max(sperling_wz(v) for v in sperling_rms_values.values())),
-        "n_mv": max(mean_comfort_lateral(x, dt) for x in weighted.values()) if len(
-            weighted["floor_lateral_acceleration_centre"]) * dt >= 5.0 else None,
-        "wheelset_track_relative_rms_m": max(rms(x) for x in relative.values()),
-        "flange_contact_fraction": max(float(np.mean(np.abs(x) > clearance)) for x in relative.values()),
-        "control_force_rms_n": max((rms(f[settle:]) for f in forces), default=0.0),
-    }
+    at_limit = None
     if controller is not None and limit is not None:
         commanded = np.column_stack([run.signal(f"u_cmd_{i}") for i in range(1, 5)])
-        figures["force_limit_fraction"] = float(np.mean(np.any(np.abs(commanded) >= limit, axis=1)))
+        at_limit = float(np.mean(np.any(np.abs(commanded) >= limit, axis=1)))
+    figures = RideSimulation(
+        duration_s=config.duration_s, time_step_s=dt, settling_s=settle * dt,
+        car_lateral_acc_rms_m_s2=max(rms(x) for x in floor.values()),
+        car_lateral_acc_weighted_rms_m_s2=max(rms(x) for x in weighted.values()),
+        wz_lateral=float(max(sperling_wz(v) for v in sperling_rms_values.values())),
+        n_mv=max(mean_comfort_lateral(x, dt) for x in weighted.values()) if len(
+            weighted["floor_lateral_acceleration_centre"]) * dt >= 5.0 else None,
+        wheelset_track_relative_rms_m=max(rms(x) for x in relative.values()),
+        flange_contact_fraction=max(float(np.mean(np.abs(x) > clearance)) for x in relative.values()),
+        control_force_rms_n=max((rms(f[settle:]) for f in forces), default=0.0),
+        force_limit_fraction=at_limit)
     return figures, stable
 
 
