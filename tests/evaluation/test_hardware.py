@@ -116,7 +116,7 @@ def test_a_sliding_manifold_design_runs_at_1_khz_with_a_sample_of_delay(default_
     actuated = hardware.plant(plant)
     loop = sampled_loop(controller, hardware.implementation, actuated)
     assert loop.decay_rate_per_s >= MIN_DECAY_RATE_PER_S and np.max(loop.noise_force_rms()) <= 1e3
-    unit = paper_disturbance(actuated, 5.0, 1e-3, 0)
+    unit = paper_disturbance(actuated, 5.0, 0)
     forces = lambda t: unit(t) * 2e4  # noqa: E731 (about the paper's 5 mm on the passive car)
     run = simulate_digital_loop(controller, 5.0, forces, hardware.implementation, actuated)
     passive = simulate_digital_loop(PassiveDesigner().design(actuated), 5.0, forces, hardware.implementation)

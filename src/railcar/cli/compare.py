@@ -21,6 +21,8 @@ from .common import (
 )
 
 DEFAULTS = ComparisonConfig()
+#: The sampled loop's verdict in the text table.
+VERDICTS = {"stable": "yes", "too slow": "TOO SLOW", "unstable": "NO"}
 DEFAULT_OUT = "comparison"
 
 
@@ -61,19 +63,24 @@ def compare(controllers: str | None, sensors: str | None, speed: float | None, d
     click.echo(f"{vehicle.name} at {kmh(config.speed_m_s)} km/h on real hardware "
                f"({config.hardware.implementation.sample_rate_hz:g} Hz, {config.hardware.implementation.delay_samples} "
                f"samples of delay, actuator {data['hardware'].get('actuator_bandwidth_hz')} Hz):")
-    click.echo(f"  {'controller':36} {'stable':6} {'y_1 peak':>9} {'car rms':>8} {'F rms':>8} "
-               f"{'noise F':>8} {'delay m.':>9} {'disk':>5} {'min fs':>8}")
+    click.echo(f"  {'controller':36} {'stable':8} {'slowest':>8} {'y_1 peak':>9} {'car rms':>8} {'F rms':>8} "
+               f"{'at limit':>8} {'noise F':>8} {'delay m.':>9} {'(samples)':>9} {'disk':>5} {'min fs':>8}")
     for entry in data["controllers"]:
         if not entry.get("designed"):
             click.echo(f"  {entry['case']:36} not designed: {entry['error']}")
             continue
 
-        click.echo(f"  {entry['case']:36} {'yes' if entry['stable'] else 'NO':6} "
+        click.echo(f"  {entry['case']:36} {VERDICTS.get(entry['sampled_verdict'], 'NO'):8} "
+                   f"{text_cell(entry['slowest_time_constant_s'], 1, 's'):>8} "
                    f"{text_cell(entry['front_wheelset_peak_displacement_m'], 1e3, 'mm'):>9} "
                    f"{text_cell(entry['car_rms_lateral_acceleration_m_s2']):>8} "
                    f"{text_cell(entry['control_force_rms_n'], 1e-3, 'kN'):>8} "
+                   f"{text_cell(entry['fraction_at_force_limit'], 100, '%'):>8} "
                    f"{text_cell(entry['noise_force_rms_n'], 1, 'N'):>8} "
-                   f"{text_cell(entry['delay_margin_s'], 1e3, 'ms'):>9} {text_cell(entry['disk_margin']):>5} "
+                   f"{text_cell(entry['delay_margin_s'], 1e3, 'ms'):>9} "
+                   f"{text_cell(entry['delay_margin_samples']):>9} {text_cell(entry['disk_margin']):>5} "
                    f"{text_cell(entry['min_sample_rate_hz'], 1, 'Hz'):>8}")
+    click.echo(f"  stable: the sampled loop's slowest mode decays at {config.min_decay_rate_per_s:g}/s or faster "
+               f"(slowest: its time constant); margins of the loop as built (discretised, delayed, held)")
     if written:
         click.echo(f"wrote {len(written)} files to {out_dir}: {', '.join(path.name for path in written)}")

@@ -11,10 +11,15 @@ first-order filter). The actuator's own dynamics are part of the plant
 
 * :func:`sampled_loop` is the exact discrete closed loop: the plant sampled exactly with its input
   held (as a DAC does), the discrete controller, the delay states and the noise filter. Its
-  spectral radius decides stability; its stationary covariance (a discrete Lyapunov equation)
-  gives the rms force that the sensor noise alone causes.
-* :func:`minimum_sample_rate` is the lowest rate from which the sampled loop is stable on every
-  rate scanned above it.
+  spectral radius ``rho`` gives the slowest mode's decay rate ``-ln(rho) / h``; the loop is
+  ``stable`` when that rate is at least
+  :data:`~railcar.controllers.base.MIN_DECAY_RATE_PER_S` (``SampledLoop.verdict``), ``too slow``
+  when it decays more slowly, ``unstable`` when it does not decay. Its stationary covariance (a
+  discrete Lyapunov equation) gives the rms force that the sensor noise alone causes, and
+  ``SampledLoop.loop_response`` its return ratio at the actuators on the unit circle (the margins
+  of the loop as built, :mod:`railcar.lti.margins`).
+* :func:`minimum_sample_rate` is the lowest rate from which the sampled loop is stable (optionally:
+  decays at a given rate) on every rate scanned above it.
 * :func:`simulate_digital_loop` runs the same loop sample by sample with the disturbance and the
   force limit (the only nonlinearity), and stops when the loop leaves the linear model.
 """
@@ -33,7 +38,7 @@ from ..errors import DigitalImplementationError
 from ..lti import Plant, SimulationResult, StateSpaceRealization, balance_state_space, discretize
 from ..lti.simulation import check_samples_fit, time_grid, time_grid_samples
 from ..units import as_array, as_callable, as_integer, as_non_negative, as_positive, shown
-from .base import Controller, check_controller, check_plant_fits
+from .base import MIN_DECAY_RATE_PER_S, Controller, check_controller, check_plant_fits
 
 __all__ = [
     "DEFAULT_DELAY_SAMPLES",
@@ -41,6 +46,10 @@ __all__ = [
     "DEFAULT_SAMPLE_RATE_HZ",
     "DEFAULT_SENSOR_NOISE_RMS",
     "DISCRETISATIONS",
+    "SAMPLED_VERDICTS",
+    "STABLE",
+    "TOO_SLOW",
+    "UNSTABLE",
     "DigitalController",
     "DigitalImplementation",
     "SampledLoop",
@@ -64,6 +73,10 @@ DEFAULT_SENSOR_NOISE_RMS = {"m": 1.0e-6, "rad": 1.0e-5, "m/s": 1.0e-4, "rad/s": 
 #: the flange clearance, far outside the linear model; other plants use the growth factor.
 WHEELSET_DIVERGENCE_M = 0.1
 DIVERGENCE_GROWTH = 1.0e4
+#: What a sampled loop is (:meth:`SampledLoop.verdict`): its slowest mode decays at the required rate or
+#: faster, decays more slowly, or does not decay.
+STABLE, TOO_SLOW, UNSTABLE = "stable", "too slow", "unstable"
+SAMPLED_VERDICTS = (STABLE, TOO_SLOW, UNSTABLE)
 #: Coefficients of a channel below this fraction of the controller's largest are taken as zero when
 #: deciding whether the controller is decentralised (matched discretisation works channel by channel).
 DECENTRALISED_RTOL = 1.0e-12
@@ -268,7 +281,8 @@ class SampledLoop:
     State ``X = [x; x_c; z_1 .. z_d; e]``: the plant (with its actuators), the controller, the
     ``d`` delayed commands and the noise filter (when the noise is band-limited). Driven by unit
     white noise samples ``w`` (one per sensor): ``X_(k+1) = M X_k + G w_k``; the commanded force is
-    ``u_k = C_u X_k + D_u w_k``.
+    ``u_k = C_u X_k + D_u w_k``. ``Phi``, ``Gamma`` and ``C_measured`` are the plant sampled with
+    its input held (``x_(k+1) = Phi x_k + Gamma u_k``, ``y_k = C_measured x_k``).
     """
 
     implementation: DigitalImplementation
@@ -281,6 +295,9 @@ class SampledLoop:
     C_u: np.ndarray = field(repr=False)
     D_u: np.ndarray = field(repr=False)
     noise_rms: np.ndarray = field(repr=False)
+    Phi: np.ndarray = field(repr=False)
+    Gamma: np.ndarray = field(repr=False)
+    C_measured: np.ndarray = field(repr=False)
 
     @property
     def sample_rate_hz(self) -> float:
@@ -291,12 +308,18 @@ class SampledLoop:
         return self.implementation.sample_time
 
     @property
+    def nyquist_rad_s(self) -> float:
+        """The Nyquist frequency, rad/s: the loop's frequency response repeats beyond it."""
+        return float(np.pi / self.sample_time_s)
+
+    @property
     def spectral_radius(self) -> float:
         """Largest magnitude of the eigenvalues of ``M``."""
         return float(np.max(np.abs(np.linalg.eigvals(self.M)))) if self.M.size else 0.0
 
     @property
     def stable(self) -> bool:
+        """Spectral radius below 1: the loop decays, however slowly (:meth:`verdict` asks for a rate)."""
         return self.spectral_radius < 1.0
 
     @property
@@ -304,6 +327,47 @@ class SampledLoop:
         """``-ln(spectral radius) / h``: the slowest mode's decay rate in 1/s (negative: it grows)."""
         radius = self.spectral_radius
         return float("inf") if radius == 0.0 else float(-np.log(radius) / self.sample_time_s)
+
+    @property
+    def time_constant_s(self) -> float | None:
+        """The slowest mode's time constant ``1 / decay rate`` (s; 0 for a loop without modes), ``None``
+        when it does not decay."""
+        rate = self.decay_rate_per_s
+        return None if not rate > 0.0 else 1.0 / rate
+
+    def decays(self, min_decay_rate_per_s: float = MIN_DECAY_RATE_PER_S) -> bool:
+        """Whether the slowest mode decays at ``min_decay_rate_per_s`` (1/s) or faster."""
+        return self.verdict(min_decay_rate_per_s) == STABLE
+
+    def verdict(self, min_decay_rate_per_s: float = MIN_DECAY_RATE_PER_S) -> str:
+        """:data:`STABLE` when the slowest mode decays at ``min_decay_rate_per_s`` (1/s, default
+        :data:`~railcar.controllers.base.MIN_DECAY_RATE_PER_S`) or faster, :data:`TOO_SLOW` when it
+        decays more slowly, :data:`UNSTABLE` when it does not decay (spectral radius 1 or more)."""
+        limit = as_non_negative("minimum decay rate", min_decay_rate_per_s, "1/s", DigitalImplementationError)
+        if not self.stable:
+            return UNSTABLE
+        return STABLE if self.decay_rate_per_s >= limit else TOO_SLOW
+
+    def loop_response(self) -> Callable[[float], np.ndarray]:
+        """``w -> L(e^(j w h)) = -z^-d K_d(z) G_d(z)``: the return ratio of the loop as built, broken
+        at the actuator commands (negative-feedback convention, as
+        :func:`railcar.evaluation.loop_response` for the continuous loop), for ``0 < w <=`` the
+        Nyquist frequency (rad/s). ``G_d(z) = C (z I - Phi)^-1 Gamma`` is the plant with its
+        actuators behind the hold and the sampler (exact: the continuous plant's response with the
+        hold's and every alias's), ``K_d(z) = C_d (z I - A_d)^-1 B_d + D_d`` the discretised
+        controller that runs, ``z^-d`` the computation delay."""
+        d = self.implementation.delay_samples
+        h = self.sample_time_s
+        plant_identity, controller_identity = np.eye(self.Phi.shape[0]), np.eye(self.Ad.shape[0])
+
+        def response(w: float) -> np.ndarray:
+            z = np.exp(1j * w * h)
+            plant = self.C_measured @ np.linalg.solve(z * plant_identity - self.Phi, self.Gamma)
+            controller = self.Dd + (self.Cd @ np.linalg.solve(z * controller_identity - self.Ad, self.Bd)
+                                    if self.Ad.size else 0.0)
+            return -(z ** -d) * (controller @ plant)
+
+        return response
 
     def noise_force_rms(self) -> np.ndarray:
         """Stationary rms of each commanded force caused by the sensor noise alone (N), from the discrete
@@ -390,7 +454,7 @@ def sampled_loop(controller: Controller, implementation: DigitalImplementation |
         a = np.exp(-2.0 * np.pi * band * h)
         M[es, es] = a * np.eye(p)
         G[es] = np.diag(sigma * np.sqrt(1.0 - a * a))
-    return SampledLoop(implementation, Ad, Bd, Cd, Dd, M, G, C_u, D_u, sigma)
+    return SampledLoop(implementation, Ad, Bd, Cd, Dd, M, G, C_u, D_u, sigma, Phi, Gamma, C)
 
 
 #: The sample rates :func:`minimum_sample_rate` scans: per decade, and the relative width at which
@@ -400,11 +464,13 @@ RATE_BISECTION_RTOL = 1.0e-3
 
 
 def minimum_sample_rate(controller: Controller, implementation: DigitalImplementation | None = None,
-                        plant: Plant | None = None, lowest_hz: float = 10.0, highest_hz: float = 1.0e7
-                        ) -> float | None:
+                        plant: Plant | None = None, lowest_hz: float = 10.0, highest_hz: float = 1.0e7,
+                        min_decay_rate_per_s: float | None = None) -> float | None:
     """The lowest sample rate (Hz) from which the sampled loop is stable at every rate scanned up to
     ``highest_hz`` (:data:`RATE_SCAN_PER_DECADE` per decade, then bisection), or ``None`` when it is
-    unstable at ``highest_hz``. The delay stays the same number of samples."""
+    not at ``highest_hz``. Stable: a spectral radius below 1, or with ``min_decay_rate_per_s``
+    (1/s) a slowest mode decaying at that rate or faster (:meth:`SampledLoop.verdict`). The delay
+    stays the same number of samples."""
     check_controller(controller, DigitalImplementationError)
     implementation = _implementation(implementation)
     if plant is not None:
@@ -414,9 +480,13 @@ def minimum_sample_rate(controller: Controller, implementation: DigitalImplement
     if not lowest_hz < highest_hz:
         raise DigitalImplementationError(f"the scan needs the lowest sample rate below the highest, got {lowest_hz:g} "
                                          f"and {highest_hz:g} Hz")
+    if min_decay_rate_per_s is not None:
+        min_decay_rate_per_s = as_non_negative("minimum decay rate", min_decay_rate_per_s, "1/s",
+                                               DigitalImplementationError)
 
     def stable(rate: float) -> bool:
-        return sampled_loop(controller, implementation.with_rate(rate), plant).stable
+        loop = sampled_loop(controller, implementation.with_rate(rate), plant)
+        return loop.stable if min_decay_rate_per_s is None else loop.decays(min_decay_rate_per_s)
 
     rates = np.logspace(np.log10(lowest_hz), np.log10(highest_hz),
                         int(np.ceil(np.log10(highest_hz / lowest_hz) * RATE_SCAN_PER_DECADE)) + 1)

@@ -1,11 +1,27 @@
 """What a controller does on real hardware: the figures an active-suspension engineer asks for.
 
 For any :class:`~railcar.controllers.Controller`, on the plant with its actuators
-(:class:`Hardware`): the sampled loop's spectral radius, the rms force the sensor noise alone
-causes (exact, a discrete Lyapunov equation), the controller's high-frequency gain, the delay
-margin and the gain, phase and disk margins at the actuators (all channels at once, and loop at
-a time), the lowest sample rate that works, and the response to the paper's disturbance with the
-delay, the actuator, the noise and the force limit all present (a sample-by-sample simulation).
+(:class:`Hardware`), of the loop as built (the discretised controller with its computation delay,
+behind the hold, on the plant with the actuators):
+
+* the sampled loop's spectral radius, its slowest mode's decay rate and time constant, and its
+  verdict: ``stable`` when that mode decays at ``min_decay_rate_per_s`` or faster (default
+  :data:`~railcar.controllers.base.MIN_DECAY_RATE_PER_S`), ``too slow`` when it decays more
+  slowly, ``unstable`` when it does not decay;
+* the rms force the sensor noise alone causes (exact, a discrete Lyapunov equation) and the
+  controller's high-frequency gain;
+* the margins at the actuators of the sampled loop (:meth:`~railcar.controllers.SampledLoop.loop_response`
+  on the unit circle, up to the Nyquist frequency): the delay margin in seconds and in samples,
+  the disk margin for all channels at once, and the margins loop at a time; and, named as such,
+  the continuous controller's delay margin on the continuous plant (what the loop would tolerate
+  were the controller continuous);
+* the lowest sample rate at which the loop is stable in that sense;
+* the response to the paper's disturbance with the delay, the actuator, the noise and the force
+  limit all present (a sample-by-sample simulation, :class:`LoopPerformance`), for a stable loop.
+
+The disturbance is the paper's band-limited noise held at :data:`DISTURBANCE_NOISE_INTERVAL_S`
+whatever the sample rate (one realisation per seed), and its scale is the one that gives the passive
+car the target peak through the same samples of that realisation.
 """
 
 from __future__ import annotations
@@ -17,18 +33,28 @@ from typing import Any
 import numpy as np
 
 from ..controllers import Controller, DigitalImplementation, minimum_sample_rate, sampled_loop, simulate_digital_loop
-from ..controllers.base import check_plant_fits
+from ..controllers.base import MIN_DECAY_RATE_PER_S, check_plant_fits
+from ..controllers.sampled import STABLE, TOO_SLOW
 from ..dynamics import RailcarPlant, wheelset_delays
 from ..dynamics.actuator import Actuator
 from ..errors import DigitalImplementationError
 from ..excitation import BandLimitedNoise, wheelset_signals
 from ..lti import SimulationResult, delay_margin, disk_margin, loop_at_a_time
+from ..lti.margins import cached_response, sampled_delay_margin, sampled_frequencies
+from ..units import as_non_negative
 from .metrics import rms, run_metrics
 
-__all__ = ["DEFAULT_HARDWARE", "Hardware", "PracticalFigures", "loop_response", "practical_figures"]
+__all__ = ["DEFAULT_HARDWARE", "Hardware", "LoopPerformance", "PerformanceRun", "PracticalFigures", "loop_response",
+           "practical_figures"]
 
-#: The frequency grid (rad/s) of the margins: wide enough for the paper's fast poles (2e4 rad/s).
+#: The frequency grid (rad/s) of the continuous margins: wide enough for the paper's fast poles (2e4 rad/s).
 MARGIN_FREQUENCIES = np.logspace(-2, 6, 1601)
+#: Loop at a time, every this many points of the margins' grid (four scalar loops, each bisected).
+LOOP_AT_A_TIME_STRIDE = 4
+#: The hold of the paper's white noise samples (s), whatever the sample rate: the disturbance is
+#: one function of time per seed (:class:`~railcar.excitation.BandLimitedNoise`, 0.5 to 10 Hz),
+#: sampled by the run at the implementation's rate.
+DISTURBANCE_NOISE_INTERVAL_S = 1.0e-3
 
 
 @dataclass(frozen=True)
@@ -68,8 +94,53 @@ def loop_response(controller: Controller, plant: RailcarPlant):
 
 
 @dataclass(frozen=True)
+class LoopPerformance:
+    """The run of the paper's disturbance through the loop as built (SI units): the front wheelset's
+    peak and rms displacement, the car body's rms and peak lateral acceleration, the rms (largest
+    over the actuators) and peak applied force, whether a command reached the force limit and the
+    fraction of the samples at which it did (largest over the actuators), and the disturbance's
+    scale (N per unit of the noise)."""
+
+    front_wheelset_peak_displacement_m: float
+    front_wheelset_rms_displacement_m: float
+    car_rms_lateral_acceleration_m_s2: float
+    car_peak_lateral_acceleration_m_s2: float
+    control_force_rms_n: float
+    peak_control_force_n: float
+    force_limit_reached: bool
+    fraction_at_force_limit: float
+    disturbance_scale_n: float
+
+    def to_dict(self) -> dict[str, float | bool]:
+        return dataclasses.asdict(self)
+
+    def __getitem__(self, key: str) -> float | bool:
+        """The figure named ``key``, as the mapping this replaces gave it (for readers not yet moved
+        to the attributes)."""
+        if key not in self.__dataclass_fields__:
+            raise KeyError(key)
+        return getattr(self, key)
+
+
+@dataclass(frozen=True)
+class PerformanceRun:
+    """What the performance run gave: its figures and the run, or (the loop left the linear model)
+    neither and why."""
+
+    performance: LoopPerformance | None
+    note: str = ""
+    run: SimulationResult | None = field(default=None, repr=False, compare=False)
+
+
+@dataclass(frozen=True)
 class PracticalFigures:
-    """The figures of one controller on one set of hardware (SI units; see the module docstring)."""
+    """The figures of one controller on one set of hardware (SI units; see the module docstring).
+
+    ``sampled_stable`` is the verdict's ``stable`` (``sampled_verdict``: ``stable``, ``too slow`` or
+    ``unstable``); ``delay_margin_s``, ``delay_margin_samples``, ``disk_margin`` and
+    ``loop_at_a_time`` are the sampled loop's (as built), ``continuous_delay_margin_s`` the
+    continuous controller's on the continuous plant. Margins are 0 (delay) and ``None`` (disk) for a
+    loop that does not decay; the noise force and the performance only for a stable one."""
 
     controller: str
     layout: str
@@ -86,13 +157,22 @@ class PracticalFigures:
     disk_phase_margin_deg: float | None
     loop_at_a_time: list[dict[str, float | None]]
     min_sample_rate_hz: float | None
-    performance: dict[str, float | None] | None
+    performance: LoopPerformance | None
     hardware: dict[str, Any]
+    sampled_verdict: str = STABLE
+    sampled_decay_rate_per_s: float | None = None
+    slowest_time_constant_s: float | None = None
+    min_decay_rate_per_s: float = MIN_DECAY_RATE_PER_S
+    delay_margin_samples: float | None = None
+    delay_margin_whole_samples: int | None = None
+    continuous_delay_margin_s: float | None = None
+    continuous_delay_margin_frequency_rad_s: float | None = None
     note: str = ""
     run: SimulationResult | None = field(default=None, repr=False, compare=False)
 
     def to_dict(self) -> dict[str, Any]:
         data = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "run"}
+        data["performance"] = self.performance.to_dict() if self.performance is not None else None
         data["stable"] = self.sampled_stable
         return data
 
@@ -104,89 +184,127 @@ def _finite(value: float) -> float | None:
 def practical_figures(controller: Controller, hardware: Hardware = DEFAULT_HARDWARE,
                       plant: RailcarPlant | None = None, duration_s: float = 10.0, seed: int = 0,
                       target_peak_displacement_m: float = 5.0e-3, disturbance_scale_n: float | None = None,
-                      rate_search: bool = True) -> PracticalFigures:
+                      rate_search: bool = True, min_decay_rate_per_s: float = MIN_DECAY_RATE_PER_S
+                      ) -> PracticalFigures:
     """The figures of ``controller`` on ``plant`` (default: its design plant with the hardware's
     actuators).
 
-    ``performance`` runs the paper's disturbance (band-limited, delayed from wheelset to wheelset,
-    seed ``seed``) through the digital loop with everything present; its scale is
+    The sampled loop is stable when its slowest mode decays at ``min_decay_rate_per_s`` (1/s) or
+    faster. ``performance`` runs the paper's disturbance (band-limited, delayed from wheelset to
+    wheelset, seed ``seed``) through the digital loop with everything present; its scale is
     ``disturbance_scale_n`` (N per unit of the noise) or, by default, the one that gives the passive
-    car ``target_peak_displacement_m`` (the paper's 5 mm), so that every controller meets the same
-    force. ``None`` when the sampled loop is unstable.
+    car ``target_peak_displacement_m`` (the paper's 5 mm) on the same samples of the same
+    realisation, so that every controller meets the same force. ``None`` when the sampled loop is
+    not stable.
     """
+    min_decay_rate_per_s = as_non_negative("minimum decay rate", min_decay_rate_per_s, "1/s",
+                                           DigitalImplementationError)
     evaluation = hardware.plant(controller.plant) if plant is None else check_plant_fits(controller, plant)
     implementation = hardware.implementation
     continuous = controller.closed_loop(evaluation)
     sampled = sampled_loop(controller, implementation, evaluation)
-    noise = sampled.noise_force_rms() if sampled.stable else None
+    verdict = sampled.verdict(min_decay_rate_per_s)
+    stable = verdict == STABLE
+    noise = sampled.noise_force_rms() if stable else None
     nyquist = np.pi * implementation.sample_rate_hz
     high_frequency = float(np.linalg.norm(controller.frequency_response(1j * nyquist), 2))
     feedthrough = float(np.linalg.norm(controller.realization.D, 2))
-    response = loop_response(controller, evaluation)
     if continuous.stable:
-        tau, crossover = delay_margin(response, MARGIN_FREQUENCIES)
-        disk = disk_margin(response, MARGIN_FREQUENCIES)
-        per_loop = [{"gain_margin": _finite(m.gain_margin), "phase_margin_deg": _finite(m.phase_margin_deg),
-                     "delay_margin_s": _finite(m.delay_margin_s), "disk_margin": _finite(m.disk.alpha)}
-                    for m in loop_at_a_time(response, MARGIN_FREQUENCIES[::4])]
+        continuous_tau, continuous_crossover = delay_margin(loop_response(controller, evaluation), MARGIN_FREQUENCIES)
     else:
-        tau, crossover, disk, per_loop = 0.0, None, None, []
-    rate = minimum_sample_rate(controller, implementation, evaluation) if rate_search else None
-    performance, note, run = None, "", None
+        continuous_tau, continuous_crossover = 0.0, None
+    # The margins of the loop as built: the nominal loop must decay (the margins say how far it is from
+    # not decaying), however slowly.
+    delay, disk, per_loop = None, None, []
     if sampled.stable:
-        performance, note, run = _performance(controller, evaluation, implementation, duration_s, seed,
-                                              target_peak_displacement_m, disturbance_scale_n)
+        response = cached_response(sampled.loop_response())  # the delay, disk and per-loop margins share the grid
+        frequencies = sampled_frequencies(implementation.sample_time)
+        delay = sampled_delay_margin(response, implementation.sample_time, frequencies)
+        disk = disk_margin(response, frequencies)
+        per_loop = [{"gain_margin": _finite(m.gain_margin), "phase_margin_deg": _finite(m.phase_margin_deg),
+                     "delay_margin_s": _finite(m.delay_margin_s),
+                     "delay_margin_samples": _finite(m.delay_margin_s / implementation.sample_time),
+                     "disk_margin": _finite(m.disk.alpha)}
+                    for m in loop_at_a_time(response, frequencies[::LOOP_AT_A_TIME_STRIDE])]
+    rate = (minimum_sample_rate(controller, implementation, evaluation, min_decay_rate_per_s=min_decay_rate_per_s)
+            if rate_search else None)
+    if stable:
+        outcome = _performance(controller, evaluation, implementation, duration_s, seed, target_peak_displacement_m,
+                               disturbance_scale_n)
+    elif verdict == TOO_SLOW:
+        outcome = PerformanceRun(None, f"sampled loop too slow: its slowest mode decays at "
+                                       f"{sampled.decay_rate_per_s:.3g}/s (time constant {sampled.time_constant_s:.3g} "
+                                       f"s), below the {min_decay_rate_per_s:g}/s required")
+    else:
+        outcome = PerformanceRun(None, f"sampled loop unstable (spectral radius {sampled.spectral_radius:.6g})")
     return PracticalFigures(
         controller=controller.name, layout=controller.sensor_layout, continuous_stable=continuous.stable,
-        spectral_radius=sampled.spectral_radius, sampled_stable=sampled.stable,
+        spectral_radius=sampled.spectral_radius, sampled_stable=stable,
         noise_force_rms_n=float(np.max(noise)) if noise is not None else None,
         high_frequency_gain=high_frequency, feedthrough_gain=feedthrough,
-        delay_margin_s=_finite(tau), delay_margin_frequency_rad_s=crossover,
+        delay_margin_s=_finite(delay.seconds) if delay is not None else 0.0,
+        delay_margin_frequency_rad_s=delay.frequency_rad_s if delay is not None else None,
         disk_margin=_finite(disk.alpha) if disk is not None else None,
         disk_gain_margin=(disk.gain_low, _finite(disk.gain_high) or np.inf) if disk is not None else None,
         disk_phase_margin_deg=disk.phase_deg if disk is not None else None,
-        loop_at_a_time=per_loop, min_sample_rate_hz=rate, performance=performance,
-        hardware=hardware.to_dict(), note=note, run=run)
+        loop_at_a_time=per_loop, min_sample_rate_hz=rate, performance=outcome.performance,
+        hardware=hardware.to_dict(), sampled_verdict=verdict,
+        sampled_decay_rate_per_s=_finite(sampled.decay_rate_per_s), slowest_time_constant_s=sampled.time_constant_s,
+        min_decay_rate_per_s=min_decay_rate_per_s,
+        delay_margin_samples=_finite(delay.samples) if delay is not None else 0.0,
+        delay_margin_whole_samples=delay.whole_samples if delay is not None else 0,
+        continuous_delay_margin_s=_finite(continuous_tau),
+        continuous_delay_margin_frequency_rad_s=continuous_crossover, note=outcome.note, run=outcome.run)
 
 
-def paper_disturbance(plant: RailcarPlant, duration_s: float, dt_s: float, seed: int):
-    """The paper's unit disturbance as a function of time (N per unit of noise, on four wheelsets)."""
-    noise = BandLimitedNoise(duration_s, seed=seed, noise_interval=min(dt_s, 1e-3))
+def paper_disturbance(plant: RailcarPlant, duration_s: float, seed: int):
+    """The paper's unit disturbance as a function of time (N per unit of noise, on four wheelsets):
+    one realisation per seed, its white samples held :data:`DISTURBANCE_NOISE_INTERVAL_S`."""
+    noise = BandLimitedNoise(duration_s, seed=seed, noise_interval=DISTURBANCE_NOISE_INTERVAL_S)
     delays = wheelset_delays(plant.vehicle, plant.speed_m_s)
     return lambda t: wheelset_signals(noise, t, delays)
 
 
-def passive_scale(plant: RailcarPlant, duration_s: float, seed: int, target_m: float) -> float:
+def passive_scale(plant: RailcarPlant, duration_s: float, seed: int, target_m: float,
+                  sample_time_s: float = DISTURBANCE_NOISE_INTERVAL_S) -> float:
     """The disturbance scale (N per unit) that gives the passive car a peak front wheelset
-    displacement of ``target_m``, as in the paper's experiment."""
+    displacement of ``target_m``, as in the paper's experiment, on the samples (every
+    ``sample_time_s`` s, the disturbance linear between them as the digital run takes it) of the
+    realisation :func:`paper_disturbance` gives."""
     from ..controllers import PassiveController
     from ..lti import simulate_system, time_grid
 
     bare = plant.with_actuator(None)
-    time = time_grid(duration_s, 1e-3)
-    unit = paper_disturbance(bare, duration_s, 1e-3, seed)(time)
+    time = time_grid(duration_s, sample_time_s)
+    unit = paper_disturbance(bare, duration_s, seed)(time)
     run = simulate_system(PassiveController(bare).closed_loop(), time, {"disturbance": unit},
                           outputs=("performance",))
     return target_m / float(np.max(np.abs(run.signal("y_1"))))
 
 
 def _performance(controller: Controller, plant: RailcarPlant, implementation: DigitalImplementation,
-                 duration_s: float, seed: int, target_m: float, scale: float | None
-                 ) -> tuple[dict[str, float | None] | None, str, SimulationResult | None]:
-    scale = passive_scale(plant, duration_s, seed, target_m) if scale is None else scale
-    unit = paper_disturbance(plant, duration_s, implementation.sample_time, seed)
+                 duration_s: float, seed: int, target_m: float, scale: float | None) -> PerformanceRun:
+    """The paper's disturbance through the digital loop: the scale and the run on the same samples of
+    the same realisation."""
+    h = implementation.sample_time
+    scale = passive_scale(plant, duration_s, seed, target_m, h) if scale is None else scale
+    unit = paper_disturbance(plant, duration_s, seed)
     try:
         run = simulate_digital_loop(controller, duration_s, lambda t: unit(t) * scale, implementation, plant)
     except DigitalImplementationError as error:
-        return None, str(error), None
+        return PerformanceRun(None, str(error))
     metrics = run_metrics(run)
-    limited = implementation.force_limit_n is not None and np.any(
-        np.abs(np.column_stack([run.signal(f"u_cmd_{i}") for i in range(1, 5)])) >= implementation.force_limit_n)
-    return {"front_wheelset_peak_displacement_m": metrics["front_wheelset_peak_displacement_m"],
-            "front_wheelset_rms_displacement_m": metrics["front_wheelset_rms_displacement_m"],
-            "car_rms_lateral_acceleration_m_s2": metrics["car_rms_lateral_acceleration_m_s2"],
-            "car_peak_lateral_acceleration_m_s2": metrics["car_peak_lateral_acceleration_m_s2"],
-            "control_force_rms_n": max(rms(run.signal(f"u_{i}")) for i in range(1, 5)),
-            "peak_control_force_n": metrics["peak_control_force_n"],
-            "force_limit_reached": bool(limited),
-            "disturbance_scale_n": scale}, "", run
+    actuators = range(1, plant.B.shape[1] + 1)
+    fraction = 0.0
+    if implementation.force_limit_n is not None:
+        commands = np.column_stack([run.signal(f"u_cmd_{i}") for i in actuators])
+        fraction = float(np.max(np.mean(np.abs(commands) >= implementation.force_limit_n, axis=0)))
+    performance = LoopPerformance(
+        front_wheelset_peak_displacement_m=metrics["front_wheelset_peak_displacement_m"],
+        front_wheelset_rms_displacement_m=metrics["front_wheelset_rms_displacement_m"],
+        car_rms_lateral_acceleration_m_s2=metrics["car_rms_lateral_acceleration_m_s2"],
+        car_peak_lateral_acceleration_m_s2=metrics["car_peak_lateral_acceleration_m_s2"],
+        control_force_rms_n=max(rms(run.signal(f"u_{i}")) for i in actuators),
+        peak_control_force_n=metrics["peak_control_force_n"],
+        force_limit_reached=fraction > 0.0, fraction_at_force_limit=fraction, disturbance_scale_n=scale)
+    return PerformanceRun(performance, "", run)

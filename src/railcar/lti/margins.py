@@ -17,6 +17,15 @@ assumed stable.
   variations it guarantees follow.
 * Loop at a time: channel i broken, the others closed; the scalar return ratio is
   ``L_ii - L_i,r (I + L_rr)^-1 L_r,i``, and its gain, phase and delay margins are read off it.
+* A sampled loop (period ``h``): the same formulas on its return ratio on the unit circle,
+  ``L(e^(j w h))`` for ``0 < w <= pi / h`` (:func:`sampled_frequencies`; beyond the Nyquist
+  frequency the response repeats). An extra delay of ``k`` whole samples multiplies the return
+  ratio by ``e^(-j w k h)``, so the delay margin ``tau`` (:func:`sampled_delay_margin`) is read off
+  the crossings as above; ``k`` extra samples keep the loop stable while ``k h < tau``. One more
+  case than in continuous time: an eigenvalue of magnitude 1 or more at the Nyquist frequency,
+  where the response is real and the delay turns it by ``w k h`` with no crossing to bracket; the
+  delay that turns such an eigenvalue ``mu`` onto the negative real axis,
+  ``((arg mu + pi) mod 2 pi) / w``, is taken as a crossing (a conservative bound).
 """
 
 from __future__ import annotations
@@ -27,14 +36,38 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ValidationError
-from ..units import as_array, as_callable
+from ..units import as_array, as_callable, as_integer, as_positive
 
-__all__ = ["DiskMargin", "LoopMargins", "delay_margin", "disk_margin", "loop_at_a_time", "scalar_margins"]
+__all__ = ["DiskMargin", "LoopMargins", "SampledDelayMargin", "cached_response", "delay_margin", "disk_margin",
+           "loop_at_a_time", "sampled_delay_margin", "sampled_frequencies", "scalar_margins"]
 
 #: Bisection on the crossing frequency stops at this relative width.
 CROSSING_RTOL = 1.0e-10
+#: slycot ``ab13md``'s bound on mu exceeds the largest singular value by up to about 1e-6 (relative, seen on
+#: railcar's loops); :func:`disk_margin` skips a frequency only when its singular value is this much below.
+MU_BOUND_SLACK = 1.0e-4
+#: The frequency grid of a sampled loop's margins: from this frequency (rad/s) to the Nyquist
+#: frequency, this many points per decade (those of the continuous grid of
+#: :mod:`railcar.evaluation.hardware`).
+SAMPLED_LOWEST_RAD_S = 1.0e-2
+SAMPLED_POINTS_PER_DECADE = 200
 
 LoopResponse = Callable[[float], np.ndarray]
+
+
+def cached_response(response: LoopResponse) -> LoopResponse:
+    """``response`` evaluated once per frequency: the margins read the same grid several times (each
+    loop at a time, the delay and the disk margins), and an evaluation solves the loop's equations."""
+    as_callable("response", response, what="a function of the frequency (rad/s)")
+    values: dict[float, np.ndarray] = {}
+
+    def cached(w: float) -> np.ndarray:
+        key = float(w)
+        if key not in values:
+            values[key] = np.atleast_2d(response(key))
+        return values[key]
+
+    return cached
 
 
 def _checked(response: object, frequencies: object) -> np.ndarray:
@@ -116,19 +149,31 @@ def disk_margin(response: LoopResponse, frequencies: np.ndarray) -> DiskMargin:
     import slycot
 
     frequencies = _checked(response, frequencies)
-    worst, where = 0.0, float(frequencies[0])
+    matrices = []
     for w in frequencies:
         L = np.atleast_2d(response(w))
         channels = L.shape[0]
-        balanced = np.linalg.inv(np.eye(channels) + L) - 0.5 * np.eye(channels)
-        if channels == 1:
-            value = float(abs(balanced[0, 0]))
-        else:
-            value = float(slycot.ab13md(np.asfortranarray(balanced, dtype=complex), np.ones(channels, dtype=int),
-                                        2 * np.ones(channels, dtype=int))[0])
-        if value > worst:
-            worst, where = value, float(w)
-    return DiskMargin(1.0 / worst if worst > 0 else np.inf, where)
+        matrices.append(np.linalg.inv(np.eye(channels) + L) - 0.5 * np.eye(channels))
+    balanced = np.array(matrices)
+    if balanced.shape[1] == 1:
+        values = np.abs(balanced[:, 0, 0])
+        index = int(np.argmax(values))
+        worst = float(values[index])
+        return DiskMargin(1.0 / worst if worst > 0 else np.inf, float(frequencies[index]))
+    # mu's upper bound is at most the largest singular value (its D scaling at D = I), so a frequency
+    # whose singular value is below the largest bound found cannot raise it: the bound is computed
+    # from the largest singular value down, and stops there (the result is the same as everywhere).
+    channels = balanced.shape[1]
+    singular = np.linalg.norm(balanced, 2, axis=(1, 2))
+    worst, where = 0.0, 0
+    for i in np.argsort(-singular, kind="stable"):
+        if singular[i] * (1.0 + MU_BOUND_SLACK) <= worst:
+            break
+        value = float(slycot.ab13md(np.asfortranarray(balanced[i], dtype=complex), np.ones(channels, dtype=int),
+                                    2 * np.ones(channels, dtype=int))[0])
+        if value > worst or (value == worst and i < where):  # the lowest frequency of equal values, as before
+            worst, where = value, int(i)
+    return DiskMargin(1.0 / worst if worst > 0 else np.inf, float(frequencies[where]))
 
 
 @dataclass(frozen=True)
@@ -147,7 +192,8 @@ class LoopMargins:
 def scalar_margins(response: Callable[[float], complex], frequencies: np.ndarray) -> LoopMargins:
     """Gain, phase, delay and disk margins of a scalar return ratio on a frequency grid (rad/s)."""
     frequencies = _checked(response, frequencies)
-    values = np.array([complex(np.squeeze(response(w))) for w in frequencies])
+    matrix = cached_response(lambda w: np.array([[complex(np.squeeze(response(w)))]]))  # the grid is read 4 times
+    values = np.array([matrix(w)[0, 0] for w in frequencies])
     # Gain margin: where the phase crosses -180 degrees (the imaginary part changes sign with a
     # negative real part), 1 / |L| there.
     gain_margin, phase_crossover = np.inf, None
@@ -158,11 +204,10 @@ def scalar_margins(response: Callable[[float], complex], frequencies: np.ndarray
         if point.real < 0 and 1.0 / abs(point) < gain_margin:
             gain_margin = float(1.0 / abs(point))
             phase_crossover = float(frequencies[i] * (frequencies[i + 1] / frequencies[i]) ** t)
-    matrix = lambda w: np.array([[response(w)]])  # noqa: E731
     tau, _ = delay_margin(matrix, frequencies)
     phase_margin, crossover = np.inf, None
     for w in _crossings(matrix, frequencies):  # |L| = 1: the phase's distance to -180 degrees
-        margin = 180.0 - abs(float(np.degrees(np.angle(complex(np.squeeze(response(w)))))))
+        margin = 180.0 - abs(float(np.degrees(np.angle(matrix(w)[0, 0]))))
         if margin < phase_margin:
             phase_margin, crossover = margin, w
     disk = disk_margin(matrix, frequencies)
@@ -172,7 +217,8 @@ def scalar_margins(response: Callable[[float], complex], frequencies: np.ndarray
 def loop_at_a_time(response: LoopResponse, frequencies: np.ndarray) -> list[LoopMargins]:
     """The margins of each channel broken alone, the other loops closed."""
     frequencies = _checked(response, frequencies)
-    channels = np.atleast_2d(response(float(frequencies[0]))).shape[0]
+    response = cached_response(response)  # every channel reads the same grid
+    channels = response(float(frequencies[0])).shape[0]
     margins = []
     for i in range(channels):
         rest = [j for j in range(channels) if j != i]
@@ -186,3 +232,61 @@ def loop_at_a_time(response: LoopResponse, frequencies: np.ndarray) -> list[Loop
 
         margins.append(scalar_margins(channel, frequencies))
     return margins
+
+
+def sampled_frequencies(sample_time_s: float, lowest_rad_s: float = SAMPLED_LOWEST_RAD_S,
+                        per_decade: int = SAMPLED_POINTS_PER_DECADE) -> np.ndarray:
+    """A logarithmic grid (rad/s) for a loop sampled every ``sample_time_s`` s: from ``lowest_rad_s``
+    to the Nyquist frequency ``pi / sample_time_s`` exactly, ``per_decade`` points per decade."""
+    h = as_positive("sample time", sample_time_s, "s")
+    lowest = as_positive("lowest frequency", lowest_rad_s, "rad/s")
+    per_decade = as_integer("points per decade", per_decade, minimum=1)
+    nyquist = np.pi / h
+    if not lowest < nyquist:
+        raise ValidationError(f"the lowest frequency {lowest:g} rad/s must be below the Nyquist frequency "
+                              f"{nyquist:g} rad/s")
+    count = int(np.ceil(np.log10(nyquist / lowest) * per_decade)) + 1
+    grid = np.logspace(np.log10(lowest), np.log10(nyquist), count)
+    grid[-1] = nyquist
+    return grid
+
+
+@dataclass(frozen=True)
+class SampledDelayMargin:
+    """The delay margin of a loop sampled every ``sample_time_s`` s: the smallest extra delay (s) in
+    every channel that destabilises it, ``inf`` when none does, and the frequency (rad/s) that sets it."""
+
+    seconds: float
+    sample_time_s: float
+    frequency_rad_s: float | None
+
+    @property
+    def samples(self) -> float:
+        """The margin in samples of the loop's period (a fraction: the samples' worth of delay)."""
+        return self.seconds / self.sample_time_s
+
+    @property
+    def whole_samples(self) -> int | None:
+        """The most whole samples of extra delay the loop keeps stable with (``None``: any number)."""
+        return None if not np.isfinite(self.seconds) else max(int(np.ceil(self.samples)) - 1, 0)
+
+
+def sampled_delay_margin(response: LoopResponse, sample_time_s: float,
+                         frequencies: np.ndarray | None = None) -> SampledDelayMargin:
+    """The delay margin of a sampled loop from its return ratio on the unit circle
+    (``w -> L(e^(j w h))``, on ``frequencies`` up to the Nyquist frequency, default
+    :func:`sampled_frequencies`): the crossings as :func:`delay_margin`, and an eigenvalue of
+    magnitude 1 or more at the Nyquist frequency (module docstring)."""
+    h = as_positive("sample time", sample_time_s, "s")
+    nyquist = np.pi / h
+    grid = _checked(response, sampled_frequencies(h) if frequencies is None else frequencies)
+    if np.max(grid) > nyquist * (1 + 1e-12):
+        raise ValidationError(f"a sampled loop's frequencies end at the Nyquist frequency {nyquist:g} rad/s, got "
+                              f"{float(np.max(grid)):g} rad/s")
+    tau, where = delay_margin(response, grid)
+    for mu in np.linalg.eigvals(np.atleast_2d(response(nyquist))):
+        if abs(mu) >= 1.0:
+            candidate = float(np.mod(np.angle(mu) + np.pi, 2 * np.pi) / nyquist)
+            if candidate < tau:
+                tau, where = candidate, float(nyquist)
+    return SampledDelayMargin(float(tau), h, where)
