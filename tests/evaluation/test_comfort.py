@@ -102,3 +102,16 @@ def test_comfort_needs_a_full_window():
         continuous_comfort(np.zeros(100), 1e-2)
     with pytest.raises(SimulationError, match="lateral' or 'vertical"):
         sperling_weighting(np.array([1.0]), "sideways")
+
+
+@pytest.mark.parametrize("name", sorted(WEIGHTINGS))
+def test_the_realisation_of_a_weighting_is_its_definition(name):
+    weighting = WEIGHTINGS[name]
+    f = np.geomspace(0.05, 300.0, 40)
+    s = 2j * np.pi * f
+    full = np.array([weighting.realization().frequency_response(x)[0, 0] for x in s])
+    np.testing.assert_allclose(full, weighting.response(f), rtol=1e-10)
+    w1, w2 = 2 * np.pi * weighting.f1, 2 * np.pi * weighting.f2
+    band_limits = s**2 / (s**2 + w1 * np.sqrt(2) * s + w1**2) * w2**2 / (s**2 + w2 * np.sqrt(2) * s + w2**2)
+    bare = np.array([weighting.realization(band_limits=False).frequency_response(x)[0, 0] for x in s])
+    np.testing.assert_allclose(bare * band_limits, weighting.response(f), rtol=1e-10)

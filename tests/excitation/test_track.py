@@ -212,3 +212,19 @@ def test_a_stretch_shorter_than_the_band_is_refused_by_name():
     track = MeasuredTrack((0.0, 1.0, 2.0, 3.0, 4.0), (0.0, 1e-3, 0.0, -1e-3, 0.0), name="short")
     with pytest.raises(DisturbanceError, match=r"'short' .* holds no wavelength of the band 3 to 150 m"):
         track.periodogram((3.0, 150.0))
+
+
+@pytest.mark.parametrize("name,limit_db", [("erri-low", 0.3), ("fra-6", 1.0), ("china", 1.3)])
+def test_the_design_filter_has_no_zero_at_the_origin_and_the_spectrum_in_the_band(name, limit_db):
+    spectrum = track_spectrum(name)
+    full, design = shaping_filter(spectrum), shaping_filter(spectrum, low_edge=False)
+    assert not np.any(np.abs(design.zeros) == 0.0) and np.all(design.poles.real < 0)
+    assert not design.exact and design.relative_degree >= 3
+    low, high = design.band_rad_m
+    grid = np.geomspace(low, high, 999)
+    error = 10 * np.log10(design.psd(grid) / spectrum(grid))
+    assert np.max(np.abs(error)) <= limit_db and design.max_error_db == pytest.approx(np.max(np.abs(error)), abs=0.05)
+    # the low edge's factor s^2 / (s^2 + sqrt2 a s + a^2) is 1 - O((a / w)^2) at the band's top
+    a = low / 2.0
+    top = np.array([high])
+    assert design.psd(top)[0] / full.psd(top)[0] == pytest.approx(1.0, abs=4 * (a / high) ** 2)

@@ -255,10 +255,34 @@ def discretise_controller(realization: StateSpaceRealization, implementation: Di
 class DigitalController:
     """A controller as the vehicle's computer runs it, one sample at a time: discretised as the
     implementation says, its command limited to the force limit and delayed by the implementation's
-    samples (zero before the first arrives)."""
+    samples (zero before the first arrives).
 
-    def __init__(self, realization: StateSpaceRealization, implementation: DigitalImplementation) -> None:
-        self.Ad, self.Bd, self.Cd, self.Dd = discretise_controller(realization, implementation)
+    ``anti_windup`` (states x commands, or ``None``) is the controller's answer to the limit: its
+    state moves by ``B_aw (limited - command)`` besides ``B y`` (for an observer-based controller,
+    ``B_aw`` is its model's input matrix, so that the observer is driven by the force that is
+    applied, not the one asked for, and an unstable controller cannot wind up while the command is
+    held at the limit). ``B_aw`` is discretised with the controller, as a second input; its direct
+    part is left out, since it would close an algebraic loop through the limit: the correction acts
+    through the state, from the next sample on. Below the limit it changes nothing."""
+
+    def __init__(self, realization: StateSpaceRealization, implementation: DigitalImplementation,
+                 anti_windup: np.ndarray | None = None) -> None:
+        self.anti_windup = None
+        if anti_windup is not None:
+            correction = as_array("anti-windup gain", anti_windup, DigitalImplementationError, ndim=2)
+            if correction.shape != (realization.order, realization.n_outputs):
+                raise DigitalImplementationError(
+                    f"the anti-windup gain must be (controller states, commands) = "
+                    f"({realization.order}, {realization.n_outputs}), got {correction.shape}")
+            p = realization.n_inputs
+            extended = StateSpaceRealization(realization.A, np.hstack([realization.B, correction]), realization.C,
+                                             np.hstack([realization.D, np.zeros((realization.n_outputs,
+                                                                                 realization.n_outputs))]),
+                                             realization.method)
+            self.Ad, Bd, self.Cd, Dd = discretise_controller(extended, implementation)
+            self.Bd, self.anti_windup, self.Dd = Bd[:, :p], Bd[:, p:], Dd[:, :p]
+        else:
+            self.Ad, self.Bd, self.Cd, self.Dd = discretise_controller(realization, implementation)
         self.limit = implementation.force_limit_n
         self.state = np.zeros(self.Ad.shape[0])
         self.pending = [np.zeros(realization.n_outputs) for _ in range(implementation.delay_samples)]
@@ -267,8 +291,10 @@ class DigitalController:
         """From this sample's measurement: the command before the limit, after it, and the command
         applied now (the limited command of ``delay`` samples ago)."""
         command = self.Cd @ self.state + self.Dd @ sensed
-        self.state = self.Ad @ self.state + self.Bd @ sensed
         limited = command if self.limit is None else np.clip(command, -self.limit, self.limit)
+        self.state = self.Ad @ self.state + self.Bd @ sensed
+        if self.anti_windup is not None:
+            self.state = self.state + self.anti_windup @ (limited - command)
         self.pending.append(limited)
         return command, limited, self.pending.pop(0)
 
@@ -555,7 +581,7 @@ def simulate_digital_loop(controller: Controller, duration: float, disturbance: 
         sensed_track = system.feedthrough("measured", "track")
     held = discretize(plant.A, plant.B, h, "zoh")
     linear = discretize(plant.A, plant.B_disturbance, h, "foh")
-    digital = DigitalController(controller.realization, implementation)
+    digital = DigitalController(controller.realization, implementation, getattr(controller, "anti_windup", None))
     noise = sensor_noise_samples(plant, implementation, count)
     d = implementation.delay_samples
     wheelset_rows = [i for i, name in enumerate(system.output_names.get("performance", ()))

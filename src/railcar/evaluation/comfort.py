@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import SimulationError
+from ..lti import StateSpaceRealization
 from ..units import as_positive
 from .metrics import sliding_mean
 
@@ -85,6 +86,25 @@ class FrequencyWeighting:
 
     def magnitude(self, frequency_hz: np.ndarray) -> np.ndarray:
         return np.abs(self.response(frequency_hz))
+
+    def realization(self, band_limits: bool = True) -> StateSpaceRealization:
+        """A state-space realisation of ``H(s)`` (s in rad/s; python-control's controllable form of
+        the product of the factors). ``band_limits=False`` leaves out the high- and low-pass band
+        limits: what a design that weighs the floor acceleration needs (the high-pass's zeros at the
+        origin would give its regulator a pole there; the 100 Hz low-pass is beyond any actuator)."""
+        import control
+
+        w1, w2, w3, w4 = (2 * np.pi * f for f in (self.f1, self.f2, self.f3, self.f4))
+        s = control.tf("s")
+        H = self.K * (w4**2 / w3) * (s + w3) / (s**2 + w4 / self.Q4 * s + w4**2)
+        if np.isfinite(self.f5) and np.isfinite(self.f6):
+            w5, w6 = 2 * np.pi * self.f5, 2 * np.pi * self.f6
+            H = H * (s**2 + w5 / self.Q5 * s + w5**2) / (s**2 + w6 / self.Q6 * s + w6**2)
+        if band_limits:
+            H = H * s**2 / (s**2 + w1 / self.Q1 * s + w1**2) * w2**2 / (s**2 + w2 / self.Q2 * s + w2**2)
+        system = control.ss(H)
+        return StateSpaceRealization(*(np.asarray(m, dtype=float) for m in (system.A, system.B, system.C, system.D)),
+                                     f"ISO 2631-1 {self.name}{'' if band_limits else ' without its band limits'}")
 
 
 #: The weightings of ISO 2631-1 (Wd: x, y seated and standing; Wk: z; Wc: backrest x) and Wb

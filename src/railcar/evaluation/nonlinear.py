@@ -339,7 +339,8 @@ def simulate_nonlinear_sampled(loop: NonlinearLoop, implementation: DigitalImple
     count = time.size
     n_p, r = loop._n_plant, len(loop.plant.input_names)
     z = _start(loop, initial_state, n_p)
-    digital = DigitalController(loop.controller.realization, implementation)
+    digital = DigitalController(loop.controller.realization, implementation,
+                                getattr(loop.controller, "anti_windup", None))
     noise = sensor_noise_samples(loop.plant, implementation, count)
     states, commanded, applied = np.zeros((count, n_p)), np.zeros((count, r)), np.zeros((count, r))
     tolerance = loop.absolute_tolerance(rtol)[:n_p]

@@ -510,7 +510,7 @@ def _butterworth_edges(low: float, high: float) -> tuple[np.ndarray, np.ndarray,
 
 
 def shaping_filter(spectrum: TrackSpectrum, band_wavelengths_m: tuple[float, float] = DEFAULT_BAND_WAVELENGTHS_M,
-                   order: int = DEFAULT_FIT_ORDER) -> ShapingFilter:
+                   order: int = DEFAULT_FIT_ORDER, low_edge: bool = True) -> ShapingFilter:
     """A rational filter with the spectrum over the band, times the band edges (:data:`EDGE_FACTOR`).
 
     ERRI (``A Omega_c^2 / ((Omega^2 + Omega_r^2)(Omega^2 + Omega_c^2))``, core
@@ -518,7 +518,15 @@ def shaping_filter(spectrum: TrackSpectrum, band_wavelengths_m: tuple[float, flo
     ``sqrt(pi k A) Omega_c / (s (s + Omega_c))``, its pole at zero cancelled by the high-pass) are
     rational and exact. The others get a core of ``order`` real poles and ``order - 1`` real zeros
     fitted by least squares to the log of the spectrum divided by the edges (scipy
-    ``least_squares``), so the error stated is the fit's."""
+    ``least_squares``), so the error stated is the fit's.
+
+    ``low_edge=False`` gives the filter a design for the track uses
+    (:mod:`railcar.controllers.track_design`): the low edge's zeros at ``s = 0`` would put a pole of
+    its Kalman filter at the origin (a mode that never decays), so the edge's two poles and its zeros
+    at the origin are replaced by a real pole at the edge for each zero at the origin the core needs
+    (FRA's ``1 / s``: none for the others). The high-frequency behaviour is unchanged, and the error
+    stated is against the spectrum over the band as before (``exact`` False: below the band the
+    filter is flat where the spectrum's synthesis has no power)."""
     short, long = _wavelength_band(band_wavelengths_m)
     order = as_integer("fit order", order, minimum=1, error=DisturbanceError)
     low, high = 2 * np.pi / long, 2 * np.pi / short
@@ -564,10 +572,27 @@ def shaping_filter(spectrum: TrackSpectrum, band_wavelengths_m: tuple[float, flo
         zeros = np.concatenate([edge_zeros, -np.exp(fit.x[1:order])]).astype(complex)
         poles = np.concatenate([edge_poles, -np.exp(fit.x[order:])]).astype(complex)
     gain = core_gain * edge_gain
+    if not low_edge:
+        zeros, poles = _without_low_edge(zeros, poles, low)
+        exact = False
+        name = f"{name} (design)"
     shaped = ShapingFilter(name, zeros, poles, gain, (low, high), 0.0, 0.0, exact)
     error = _error_db(shaped.psd(grid), target)
     return ShapingFilter(name, zeros, poles, gain, (low, high), float(np.max(np.abs(error))),
                          float(np.sqrt(np.mean(error**2))), exact)
+
+
+def _without_low_edge(zeros: np.ndarray, poles: np.ndarray, low: float) -> tuple[np.ndarray, np.ndarray]:
+    """The low edge's two poles (at ``low / EDGE_FACTOR``) and the zeros at the origin removed, a
+    real pole at ``-low / EDGE_FACTOR`` added for each zero at the origin the core keeps (2 minus
+    their count): the gain and the high-frequency asymptote unchanged."""
+    edge = low / EDGE_FACTOR
+    at_origin = np.abs(zeros) == 0.0
+    low_edge = np.isclose(np.abs(poles), edge, rtol=1e-12) & (np.abs(poles.imag) > 0)
+    if np.count_nonzero(low_edge) != 2:
+        raise DisturbanceError(f"the shaping filter's low edge at {edge:.4g} rad/m is not among its poles")
+    added = np.full(2 - np.count_nonzero(at_origin), -edge, dtype=complex)
+    return zeros[~at_origin], np.concatenate([poles[~low_edge], added])
 
 
 def _error_db(model: np.ndarray, target: np.ndarray) -> np.ndarray:

@@ -1,0 +1,402 @@
+"""A design for the track: the H2 (LQG) output feedback whose disturbance is the track the car rides on.
+
+The other designs are tuned to the paper's force disturbance (Section 4: a band-limited force on the
+wheelsets). A car rides on the track's alignment, which enters every wheelset through its creep and
+gravitational forces, one wheelset after another. This design's generalised plant has:
+
+* the plant with its actuators (:func:`railcar.dynamics.build_plant`), and before each actuator the
+  hardware's input delay ``tau_u`` (the computation delay plus half a sample of the hold), a Pade
+  cascade (:func:`railcar.lti.pade_delay`);
+* the track: the alignment under wheelset 1 from a rational shaping filter driven by unit white
+  noise (the track's spectrum at the plant's speed), under wheelset j the same delayed by
+  ``tau_j`` (a Pade cascade for each gap between consecutive wheelsets, as many sections as keep
+  its phase within :data:`railcar.lti.delay.DELAY_PHASE_TOLERANCE_RAD` up to
+  :attr:`TrackDesign.highest_rad_s`); the evaluation (:mod:`railcar.evaluation.ride`) has the
+  delays exact;
+* the performance: each floor point's lateral acceleration through the comfort weighting
+  (:data:`railcar.dynamics.FLOOR_ACCELERATIONS`), and the commanded forces divided by a force weight;
+* the sensor noise of the hardware, white at the sample rate: intensity ``sigma_i^2 h``.
+
+The H2 controller is the LQG one of this plant (the separation principle), ``x_e' = A x_e + B u +
+L (y - C x_e)``, ``u = -K x_e``; its two Riccati equations are solved by their structure, which
+makes them well posed: the track's states cannot be controlled and the weighting's cannot be
+observed. The regulator's equation is solved on the rest (:func:`railcar.lti.stabilising_riccati`)
+and the track's part of K, the feedforward of the previewed track, from a Sylvester equation; the
+estimator's on the plant and the track, the weighting's part of L from a Sylvester equation.
+
+The force weight is found by bisection on its logarithm so that the largest rms command force of
+the design model's closed loop (track and sensor noise, a Lyapunov equation) equals the force
+budget: by default the rms whose Gaussian force exceeds the hardware's limit on any of the ``m``
+channels for at most :data:`DEFAULT_LIMIT_FRACTION` of the time (the union bound:
+``limit / Phi^-1(1 - fraction / (2 m))``, 3.3 kN for 10 kN and four actuators).
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+from typing import Any, Protocol, runtime_checkable
+
+import numpy as np
+import scipy.linalg
+import scipy.stats
+
+from ..dynamics import FLOOR_ACCELERATIONS, wheelset_delays
+from ..errors import AnalysisError, DesignError
+from ..lti import Plant, StateSpaceRealization
+from ..lti.delay import delay_sections, pade_delay
+from ..lti.riccati import stabilising_riccati
+from ..lti.stochastic import stability_and_covariance
+from ..units import as_instance, as_positive
+from .base import MIN_DECAY_RATE_PER_S
+from .realised import RealisedController
+
+__all__ = [
+    "DEFAULT_LIMIT_FRACTION",
+    "FORCE_BUDGET_RTOL",
+    "TrackDesign",
+    "TrackShaping",
+    "design_for_track",
+    "force_budget_n",
+    "track_generalised_plant",
+]
+
+#: The fraction of time the commanded force may sit at the hardware's limit (on any channel).
+DEFAULT_LIMIT_FRACTION = 0.01
+#: The force weight's bisection stops when the rms force is within this fraction of the budget.
+FORCE_BUDGET_RTOL = 0.01
+#: The command's weight rises from 1 to :data:`DEFAULT_ROLLOFF_RATIO` above this frequency (Hz), a
+#: lead ``(s / w_1 + 1) / (s / w_2 + 1)``: the controller then rolls off where the sampled loop's
+#: delay and hold would eat its phase.
+DEFAULT_ROLLOFF_HZ = 10.0
+DEFAULT_ROLLOFF_RATIO = 100.0
+#: Where the bisection on the force weight looks (N): from a whisper to a hundred times the limit.
+FORCE_WEIGHT_RANGE_N = (1.0, 1.0e6)
+
+
+@runtime_checkable
+class TrackShaping(Protocol):
+    """A rational model of the track's alignment (:meth:`railcar.excitation.ShapingFilter.for_design`)."""
+
+    name: str
+
+    def temporal_state_space(self, speed_m_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]: ...
+
+
+@dataclass(frozen=True)
+class TrackDesign:
+    """What a design for the track is designed for (module docstring): the track's shaping filter,
+    the comfort weighting (a SISO realisation applied to each floor acceleration), the force budget
+    (``None``: from the hardware's limit and :attr:`limit_fraction`) and the highest frequency the
+    Pade delays must hold to (``None``: the actuator's bandwidth, or 20 Hz without one)."""
+
+    track: TrackShaping
+    weighting: StateSpaceRealization
+    weighting_name: str = "Wd"
+    force_budget_rms_n: float | None = None
+    limit_fraction: float = DEFAULT_LIMIT_FRACTION
+    highest_rad_s: float | None = None
+    rolloff_hz: float | None = DEFAULT_ROLLOFF_HZ
+    rolloff_ratio: float = DEFAULT_ROLLOFF_RATIO
+
+    def __post_init__(self) -> None:
+        as_instance("track", self.track, TrackShaping, "a track shaping filter (railcar.excitation.design_shaping)",
+                    DesignError)
+        as_instance("weighting", self.weighting, StateSpaceRealization, "a StateSpaceRealization", DesignError)
+        if self.weighting.D.shape != (1, 1):
+            raise DesignError(f"the comfort weighting must be single-input single-output, got {self.weighting.D.shape}")
+        if self.force_budget_rms_n is not None:
+            as_positive("force budget", self.force_budget_rms_n, "N", DesignError)
+        fraction = as_positive("fraction of time at the limit", self.limit_fraction, "", DesignError)
+        if fraction >= 1.0:
+            raise DesignError(f"the fraction of time at the force limit must be below 1, got {fraction:g}")
+        if self.highest_rad_s is not None:
+            as_positive("highest design frequency", self.highest_rad_s, "rad/s", DesignError)
+        if self.rolloff_hz is not None:
+            as_positive("roll-off frequency", self.rolloff_hz, "Hz", DesignError)
+        if not as_positive("roll-off ratio", self.rolloff_ratio, "", DesignError) >= 1.0:
+            raise DesignError(f"the roll-off ratio must be at least 1, got {self.rolloff_ratio:g}")
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"design_track": self.track.name, "weighting": self.weighting_name,
+                "force_budget_rms_n": self.force_budget_rms_n, "limit_fraction": self.limit_fraction,
+                "highest_design_frequency_rad_s": self.highest_rad_s, "rolloff_hz": self.rolloff_hz,
+                "rolloff_ratio": self.rolloff_ratio}
+
+
+def force_budget_n(force_limit_n: float | None, channels: int, fraction: float = DEFAULT_LIMIT_FRACTION
+                   ) -> float | None:
+    """The rms force at which a zero-mean Gaussian force on any of ``channels`` exceeds the limit at
+    most ``fraction`` of the time (union bound); ``None`` without a limit."""
+    if force_limit_n is None:
+        return None
+    per_channel = fraction / (2 * channels)
+    return float(force_limit_n / scipy.stats.norm.isf(per_channel))
+
+
+@dataclass(frozen=True)
+class GeneralisedPlant:
+    """``x' = A x + B_w w + B_u u``, ``z = C_z x + D_zu u`` (weighted floor accelerations),
+    ``y = C_y x`` (plus the sensor noise); the index sets of its parts."""
+
+    A: np.ndarray
+    B_w: np.ndarray
+    B_u: np.ndarray
+    C_z: np.ndarray
+    D_zu: np.ndarray
+    C_y: np.ndarray
+    C_r: np.ndarray
+    D_r: np.ndarray
+    plant_states: np.ndarray
+    track_states: np.ndarray
+    weighting_states: np.ndarray
+    track_delays: tuple[int, ...]
+
+    @property
+    def n_states(self) -> int:
+        return self.A.shape[0]
+
+
+def _series(first: tuple[np.ndarray, ...], second: StateSpaceRealization) -> tuple[np.ndarray, ...]:
+    """``second`` after ``first`` (both SISO-compatible): states ``[first; second]``."""
+    A1, B1, C1, D1 = first
+    A2, B2, C2, D2 = second.A, second.B, second.C, second.D
+    n1, n2 = A1.shape[0], A2.shape[0]
+    A = np.block([[A1, np.zeros((n1, n2))], [B2 @ C1, A2]])
+    return A, np.vstack([B1, B2 @ D1]), np.hstack([D2 @ C1, C2]), D2 @ D1
+
+
+def _block_diagonal_copies(realization: StateSpaceRealization, copies: int) -> tuple[np.ndarray, ...]:
+    eye = np.eye(copies)
+    return tuple(np.kron(eye, m) for m in (realization.A, realization.B, realization.C, realization.D))
+
+
+def _highest(design: TrackDesign, plant: Plant) -> float:
+    if design.highest_rad_s is not None:
+        return design.highest_rad_s
+    actuator = getattr(plant, "actuator", None)
+    return 2 * np.pi * (actuator.bandwidth_hz if actuator is not None else 20.0)
+
+
+def track_generalised_plant(plant: Plant, design: TrackDesign, input_delay_s: float) -> GeneralisedPlant:
+    """The generalised plant of the module docstring for ``plant`` (a RailcarPlant with its
+    performance outputs) at its speed."""
+    names = list(getattr(plant, "performance_names", ()))
+    missing = [name for name in FLOOR_ACCELERATIONS if name not in names]
+    if missing or not hasattr(plant, "B_track"):
+        raise DesignError(f"a design for the track needs the railway plant's track inputs and floor "
+                          f"accelerations (railcar.build_plant); this plant lacks {', '.join(missing) or 'B_track'}")
+    speed = plant.speed_m_s
+    highest = _highest(design, plant)
+    m = plant.B.shape[1]
+    # The plant behind its input delay: u -> Pade per channel -> actuator command.
+    delay = pade_delay(input_delay_s, delay_sections(input_delay_s, highest)) if input_delay_s > 0 else None
+    n_p = plant.A.shape[0]
+    A_p, B_p, C_y = plant.A, plant.B, plant.C
+    rows = [names.index(name) for name in FLOOR_ACCELERATIONS]
+    C_a, D_au = plant.C_performance[rows], plant.D_performance_control[rows]
+    if delay is not None:
+        A_d, B_d, C_d, D_d = _block_diagonal_copies(delay, m)
+        n_d = A_d.shape[0]
+        A_p = np.block([[plant.A, plant.B @ C_d], [np.zeros((n_d, n_p)), A_d]])
+        B_p = np.vstack([plant.B @ D_d, B_d])
+        C_y = np.hstack([plant.C, np.zeros((plant.C.shape[0], n_d))])
+        C_a = np.hstack([C_a, D_au @ C_d])
+        D_au = D_au @ D_d
+    n_x = A_p.shape[0]
+    B_t_plant = np.vstack([plant.B_track, np.zeros((n_x - n_p, plant.B_track.shape[1]))])
+    D_at = plant.D_performance_track[rows]
+    D_yt = getattr(plant, "D_measured_track", None)
+    D_yt = np.zeros((C_y.shape[0], plant.B_track.shape[1])) if D_yt is None else D_yt
+    # The track: the shaping filter, then the gaps between consecutive wheelsets, each a Pade cascade.
+    shaping = tuple(np.asarray(x, dtype=float) for x in design.track.temporal_state_space(speed))
+    A_t, B_t, C_last, D_last = shaping
+    outputs_C, outputs_D = [C_last], [D_last]
+    delays = list(wheelset_delays(plant.vehicle, speed).values())
+    sections = []
+    for earlier, later in itertools.pairwise(delays):
+        gap = later - earlier
+        count = delay_sections(gap, highest)
+        sections.append(count)
+        A_t, B_t, C_last, D_last = _series((A_t, B_t, C_last, D_last), pade_delay(gap, count))
+        outputs_C = [np.hstack([c, np.zeros((c.shape[0], A_t.shape[0] - c.shape[1]))]) for c in outputs_C]
+        outputs_C.append(C_last)
+        outputs_D.append(D_last)
+    C_t, D_t = np.vstack(outputs_C), np.vstack(outputs_D)  # wheelset alignments from the track states
+    n_t = A_t.shape[0]
+    W = design.weighting
+    n_w, floors = W.A.shape[0], len(rows)
+    n_r = m if design.rolloff_hz is not None else 0
+    N = n_x + n_t + n_w * floors + n_r
+    A = np.zeros((N, N))
+    B_w = np.zeros((N, B_t.shape[1]))
+    B_u = np.zeros((N, m))
+    plant_rows, track_rows = slice(0, n_x), slice(n_x, n_x + n_t)
+    A[plant_rows, plant_rows] = A_p
+    A[plant_rows, track_rows] = B_t_plant @ C_t
+    B_w[plant_rows] = B_t_plant @ D_t
+    B_u[plant_rows] = B_p
+    A[track_rows, track_rows] = A_t
+    B_w[track_rows] = B_t
+    C_z = np.zeros((floors, N))
+    D_zu = np.zeros((floors, m))
+    for i in range(floors):  # a_i = C_a x + D_at y_t + D_au u through the weighting
+        w = slice(n_x + n_t + i * n_w, n_x + n_t + (i + 1) * n_w)
+        a_state = np.zeros((1, N))
+        a_state[0, plant_rows] = C_a[i]
+        a_state[0, track_rows] = D_at[i] @ C_t
+        a_noise, a_control = D_at[i:i + 1] @ D_t, D_au[i:i + 1]
+        A[w, w] = W.A
+        A[w] += W.B @ a_state
+        B_w[w] += W.B @ a_noise
+        B_u[w] = W.B @ a_control
+        C_z[i, w] = W.C[0]
+        C_z[i] += W.D[0, 0] * a_state[0]
+        D_zu[i] = W.D[0, 0] * a_control[0]
+        if np.any(W.D[0, 0] * a_noise):
+            raise DesignError("the weighted floor acceleration depends on the track's white noise directly: "
+                              "the track's shaping filter must be strictly proper")
+    # The command's weight (s / w_1 + 1) / (s / w_2 + 1) = r + r (w_1 - w_2) / (s + w_2), r = w_2 / w_1.
+    C_r, D_r = np.zeros((m, N)), np.eye(m)
+    if n_r:
+        w_1 = 2 * np.pi * design.rolloff_hz
+        w_2, ratio = w_1 * design.rolloff_ratio, design.rolloff_ratio
+        r = slice(N - n_r, N)
+        A[r, r] = -w_2 * np.eye(m)
+        B_u[r] = np.eye(m)
+        C_r[:, r] = ratio * (w_1 - w_2) * np.eye(m)
+        D_r = ratio * np.eye(m)
+    C_y_g = np.zeros((C_y.shape[0], N))
+    C_y_g[:, plant_rows] = C_y
+    C_y_g[:, track_rows] = D_yt @ C_t
+    if np.any(D_yt @ D_t):
+        raise DesignError("the measured outputs depend on the track's white noise directly: "
+                          "the track's shaping filter must be strictly proper")
+    index = np.arange(N)
+    return GeneralisedPlant(A, B_w, B_u, C_z, D_zu, C_y_g, C_r, D_r, index[plant_rows], index[track_rows],
+                            index[n_x + n_t:], tuple(sections))
+
+
+@dataclass(frozen=True)
+class _Gains:
+    K: np.ndarray
+    L: np.ndarray
+    force_weight_n: float
+    force_rms_n: float
+
+
+def _regulator(g: GeneralisedPlant, force_weight_n: float) -> np.ndarray:
+    """K of the H2 regulator: the Riccati equation on the plant and the weighting, the track's part
+    from ``(A_11 - B_1 K_1)^T P_12 + P_12 A_22 = -(P_11 A_12 + C_1^T C_2 - K_1^T D^T C_2)``."""
+    m = g.B_u.shape[1]
+    controlled = np.concatenate([g.plant_states, g.weighting_states])
+    track = g.track_states
+    A_11, A_12, A_22 = (g.A[np.ix_(controlled, controlled)], g.A[np.ix_(controlled, track)],
+                        g.A[np.ix_(track, track)])
+    B_1 = g.B_u[controlled]
+    C_z = np.vstack([g.C_z, g.C_r / force_weight_n])
+    C_1, C_2, D = C_z[:, controlled], C_z[:, track], np.vstack([g.D_zu, g.D_r / force_weight_n])
+    R = D.T @ D
+    P_11, K_1 = stabilising_riccati(A_11, B_1, C_1.T @ C_1, R, C_1.T @ D, "regulator's Riccati equation")
+    P_12 = scipy.linalg.solve_sylvester((A_11 - B_1 @ K_1).T, A_22, -(P_11 @ A_12 + C_1.T @ C_2 - K_1.T @ D.T @ C_2))
+    K = np.zeros((m, g.n_states))
+    K[:, controlled] = K_1
+    K[:, track] = np.linalg.solve(R, B_1.T @ P_12 + D.T @ C_2)
+    return K
+
+
+def _estimator(g: GeneralisedPlant, noise_rms: np.ndarray, sample_time_s: float) -> np.ndarray:
+    """L of the Kalman filter: the (dual) Riccati equation on the plant and the track, the
+    weighting's part from ``A_ww S_wo + S_wo (A_oo - L_o C_o)^T = -(A_wo S_oo + G_w G_o^T)``; the
+    measurements scaled by their noise (unit intensity times h) so that the equation is balanced."""
+    observed = np.concatenate([g.plant_states, g.track_states])
+    weighting = g.weighting_states
+    A_oo, A_wo, A_ww = (g.A[np.ix_(observed, observed)], g.A[np.ix_(weighting, observed)],
+                        g.A[np.ix_(weighting, weighting)])
+    G_o, G_w = g.B_w[observed], g.B_w[weighting]
+    C_o = g.C_y[:, observed] / noise_rms[:, None]
+    V = np.eye(len(noise_rms)) * sample_time_s
+    S_oo, L_o_t = stabilising_riccati(A_oo.T, C_o.T, G_o @ G_o.T, V, None, "Kalman filter's Riccati equation")
+    L_o = L_o_t.T
+    L = np.zeros((g.n_states, len(noise_rms)))
+    L[observed] = L_o
+    if len(weighting):
+        S_wo = scipy.linalg.solve_sylvester(A_ww, (A_oo - L_o @ C_o).T, -(A_wo @ S_oo + G_w @ G_o.T))
+        L[weighting] = S_wo @ C_o.T / sample_time_s
+    return L / noise_rms[None, :]
+
+
+def _force_rms(g: GeneralisedPlant, K: np.ndarray, L: np.ndarray, noise_rms: np.ndarray,
+               sample_time_s: float) -> float:
+    """The largest rms command of the design model's closed loop ``[x; x_e]`` driven by the track's
+    white noise and the sensor noise (intensity ``sigma^2 h``); ``inf`` when it is unstable or decays
+    more slowly than :data:`~railcar.controllers.base.MIN_DECAY_RATE_PER_S`."""
+    A_cl = np.block([[g.A, -g.B_u @ K], [L @ g.C_y, g.A - g.B_u @ K - L @ g.C_y]])
+    noise = L * (noise_rms * np.sqrt(sample_time_s))[None, :]
+    B_cl = np.block([[g.B_w, np.zeros((g.n_states, len(noise_rms)))],
+                     [np.zeros((g.n_states, g.B_w.shape[1])), noise]])
+    C_u = np.hstack([np.zeros_like(K), -K])
+    abscissa, covariance = stability_and_covariance(A_cl, B_cl, C_u)
+    if covariance is None or abscissa > -MIN_DECAY_RATE_PER_S:
+        return float("inf")
+    return float(np.sqrt(np.max(np.diag(covariance))))
+
+
+def _gains(g: GeneralisedPlant, force_weight_n: float, noise_rms: np.ndarray, sample_time_s: float,
+           L: np.ndarray) -> _Gains:
+    """The regulator at one force weight and its rms force; a weight so high that its Riccati
+    equation is beyond the solvers counts as over any budget (the bisection then looks lower)."""
+    try:
+        K = _regulator(g, force_weight_n)
+    except AnalysisError:
+        return _Gains(np.zeros(g.B_u.T.shape), L, force_weight_n, float("inf"))
+    return _Gains(K, L, force_weight_n, _force_rms(g, K, L, noise_rms, sample_time_s))
+
+
+def design_for_track(plant: Plant, design: TrackDesign, noise_rms: np.ndarray, sample_time_s: float,
+                     input_delay_s: float, force_limit_n: float | None, name: str = "lqg"
+                     ) -> RealisedController:
+    """The H2 design of the module docstring for ``plant``, its sensors' noise ``noise_rms`` (one per
+    measured output, in its unit) sampled every ``sample_time_s``, with the hardware's input delay;
+    :class:`~railcar.errors.DesignError` when no force weight meets the budget or a Riccati equation
+    has no stabilising solution."""
+    noise = np.asarray(noise_rms, dtype=float)
+    if noise.shape != (plant.C.shape[0],) or not np.all(noise > 0):
+        raise DesignError(f"a design for the track needs a positive noise rms for each of the {plant.C.shape[0]} "
+                          f"measured outputs, got {noise.tolist()}")
+    budget = design.force_budget_rms_n
+    if budget is None:
+        budget = force_budget_n(force_limit_n, plant.B.shape[1], design.limit_fraction)
+    if budget is None:
+        raise DesignError("a design for the track needs a force budget: give one, or a hardware force limit")
+    try:
+        g = track_generalised_plant(plant, design, input_delay_s)
+        L = _estimator(g, noise, sample_time_s)
+        low, high = (_gains(g, w, noise, sample_time_s, L) for w in FORCE_WEIGHT_RANGE_N)
+        if low.force_rms_n > budget:
+            raise DesignError(f"even the lightest force weight ({low.force_weight_n:g} N) needs "
+                              f"{low.force_rms_n:.0f} N rms against a budget of {budget:.0f} N (the sensor noise "
+                              f"alone, or an unstable loop)")
+        best = low if high.force_rms_n > budget else high
+        while high.force_rms_n > budget and high.force_weight_n / low.force_weight_n > 1.0 + FORCE_BUDGET_RTOL:
+            middle = _gains(g, float(np.sqrt(low.force_weight_n * high.force_weight_n)), noise, sample_time_s, L)
+            if middle.force_rms_n <= budget:
+                low = best = middle
+            else:
+                high = middle
+    except AnalysisError as error:
+        raise DesignError(f"the design for the track failed: {error}") from None
+    K, L = best.K, best.L
+    realization = StateSpaceRealization(g.A - g.B_u @ K - L @ g.C_y, L, -K, np.zeros((K.shape[0], L.shape[1])),
+                                        f"H2 design for the {design.track.name} track (LQG on its generalised plant)")
+    record = design.to_dict() | {
+        "force_budget_rms_n": budget, "force_weight_n": best.force_weight_n,
+        "design_force_rms_n": best.force_rms_n, "input_delay_s": input_delay_s,
+        "wheelset_gap_pade_sections": list(g.track_delays), "generalised_plant_states": g.n_states,
+        "sensor_noise_rms_si": noise.tolist(),
+        "regulator_max_real_pole_per_s": float(np.max(np.linalg.eigvals(g.A - g.B_u @ K).real)),
+        "estimator_max_real_pole_per_s": float(np.max(np.linalg.eigvals(g.A - L @ g.C_y).real)),
+    }
+    return RealisedController(name, plant, realization, record,
+                              {"K": K, "L": L, "A": g.A, "B_u": g.B_u, "B_w": g.B_w, "C_y": g.C_y, "C_z": g.C_z},
+                              anti_windup=g.B_u)
