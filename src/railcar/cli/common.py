@@ -20,7 +20,7 @@ from ..units import as_positive, kmh_to_m_s, m_s_to_kmh
 from .session import Progress, finished, quiet_option, strict_option
 
 __all__ = ["MAX_SWEEP_SPEEDS", "RANGE_END_FACTOR", "Study", "StudyOutput", "cases_from_options", "comma_list",
-           "controller_options", "given", "given_on_command_line",
+           "controller_options", "default_actuator", "given", "given_on_command_line",
            "json_option", "km_h_to_m_s", "kmh", "not_with", "params_option", "print_json", "print_result",
            "range_end", "refuse_count", "run_study", "speed_list", "text_cell", "unit_check",
            "warn_if_implausible_kmh"]
@@ -342,33 +342,45 @@ MAX_NOISE_M = 1e-3
 MIN_FORCE_LIMIT_N = 100.0
 
 
-def hardware_options(command):
-    """The options of a real implementation, every default the library's."""
-    from ..controllers import DISCRETISATIONS
-    from ..controllers.sampled import DEFAULT_DELAY_SAMPLES, DEFAULT_FORCE_LIMIT_N, DEFAULT_SAMPLE_RATE_HZ
-    from ..dynamics.actuator import DEFAULT_ACTUATOR_BANDWIDTH_HZ
+def default_actuator():
+    """The actuator of every command that runs a controller on hardware when no actuator option is given
+    (``--ideal-actuator``: none): the library's default :class:`~railcar.dynamics.actuator.Actuator`,
+    whose bandwidth and order the help of those options shows. The one definition: every command
+    resolves its hardware with :func:`hardware_from_options`."""
+    from ..dynamics.actuator import Actuator
 
+    return Actuator()
+
+
+def hardware_options(command):
+    """The options of a real implementation, every default the library's (the help shows them)."""
+    from ..controllers import DISCRETISATIONS, DigitalImplementation
+    from ..controllers.sampled import DEFAULT_SENSOR_NOISE_RMS
+
+    implementation, actuator = DigitalImplementation(), default_actuator()
     options = [
         click.option("--sample-rate", "sample_rate_hz", type=float, default=None,
-                     help=f"controller sample rate [Hz]  [default: {DEFAULT_SAMPLE_RATE_HZ:g}]"),
+                     help=f"controller sample rate [Hz]  [default: {implementation.sample_rate_hz:g}]"),
         click.option("--delay-samples", type=int, default=None,
-                     help=f"computation delay [samples]  [default: {DEFAULT_DELAY_SAMPLES}]"),
+                     help=f"computation delay [samples]  [default: {implementation.delay_samples}]"),
         click.option("--discretisation", type=click.Choice(DISCRETISATIONS), default=None,
-                     help="how the controller is discretised  [default: zoh]"),
+                     help=f"how the controller is discretised  [default: {implementation.discretisation}]"),
         click.option("--actuator-bandwidth", "actuator_bandwidth_hz", type=float, default=None,
-                     help=f"actuator bandwidth [Hz]  [default: {DEFAULT_ACTUATOR_BANDWIDTH_HZ:g}]"),
+                     help=f"actuator bandwidth [Hz]  [default: {actuator.bandwidth_hz:g}]"),
         click.option("--actuator-order", type=click.IntRange(1, 2), default=None,
-                     help="actuator order  [default: 1]"),
-        click.option("--ideal-actuator", is_flag=True, default=False, help="no actuator dynamics: the paper's force"),
+                     help=f"actuator order  [default: {actuator.order}]"),
+        click.option("--ideal-actuator", is_flag=True, default=False,
+                     help="no actuator dynamics: the paper's force (the default is the actuator of "
+                          "--actuator-bandwidth and --actuator-order)"),
         click.option("--noise", "noise_m", type=float, default=None, callback=unit_check(
                          "--noise", "displacement sensor noise rms", "m", "no sensor's noise", "um", 1e-6,
                          above=MAX_NOISE_M, error=DigitalImplementationError),
-                     help="displacement sensor noise rms [m]; angle and velocity sensors scale with it  "
-                          "[default: 1e-6]"),
+                     help=f"displacement sensor noise rms [m]; angle and velocity sensors scale with it  "
+                          f"[default: {DEFAULT_SENSOR_NOISE_RMS['m'] * implementation.sensor_noise_scale:g}]"),
         click.option("--force-limit", "force_limit_n", type=float, default=None, callback=unit_check(
                          "--force-limit", "actuator force limit", "N", "no actuator's force (0: no limit)", "kN",
                          1e3, below=MIN_FORCE_LIMIT_N, error=DigitalImplementationError),
-                     help=f"actuator force limit [N]; 0: none  [default: {DEFAULT_FORCE_LIMIT_N:g}]"),
+                     help=f"actuator force limit [N]; 0: none  [default: {implementation.force_limit_n:g}]"),
     ]
     for option in reversed(options):
         command = option(command)
@@ -379,15 +391,14 @@ HARDWARE_OPTIONS = ("sample_rate_hz", "delay_samples", "discretisation", "actuat
                     "ideal_actuator", "noise_m", "force_limit_n")
 
 
-def hardware_from_options(values: dict[str, Any], actuator_by_default: bool = True):
+def hardware_from_options(values: dict[str, Any]):
     """A :class:`~railcar.evaluation.Hardware` from the options given (the library's defaults for the
-    rest); without an actuator option the actuator is the default one or, with
-    ``actuator_by_default=False``, none."""
+    rest, those the help shows): without an actuator option the actuator is :func:`default_actuator`,
+    with ``--ideal-actuator`` none."""
     import dataclasses
 
     from ..controllers import DigitalImplementation
     from ..controllers.sampled import DEFAULT_SENSOR_NOISE_RMS
-    from ..dynamics.actuator import Actuator
     from ..evaluation import Hardware
 
     implementation = DigitalImplementation()
@@ -405,11 +416,8 @@ def hardware_from_options(values: dict[str, Any], actuator_by_default: bool = Tr
         if actuator_given:
             raise click.UsageError("--ideal-actuator contradicts --actuator-bandwidth and --actuator-order")
         actuator = None
-    elif actuator_given or actuator_by_default:
-        actuator = Actuator()
-        actuator = dataclasses.replace(actuator, **{k: v for k, v in (
+    else:
+        actuator = dataclasses.replace(default_actuator(), **{k: v for k, v in (
             ("bandwidth_hz", values.get("actuator_bandwidth_hz")), ("order", values.get("actuator_order")))
             if v is not None})
-    else:
-        actuator = None
     return Hardware(actuator, implementation)

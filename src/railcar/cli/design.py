@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import numbers
 from typing import Any
 
@@ -51,6 +52,14 @@ def _designer(entry: ControllerEntry, settings: dict[str, Any], hardware: Any):
             option = "--" + key.replace("_", "-")
             raise DesignError(f"option {option} does not apply to the {entry.name} controller")
     return entry.designer(hardware, **settings)
+
+
+def _designed_for_hardware(entry: ControllerEntry) -> bool:
+    """Whether the method's designer takes the hardware's implementation (the constrained search designs
+    for its sample rate, delay and discretisation): then it is always designed, judged and exported on
+    the hardware of the options."""
+    return dataclasses.is_dataclass(entry.designer_class) and any(
+        field.name == "implementation" for field in dataclasses.fields(entry.designer_class))
 
 
 def _describe(data: dict[str, Any]) -> list[str]:
@@ -107,13 +116,16 @@ def design(method: str, speed: float | None, sensors: str | None, signals: str |
            vehicle_source: str | None, as_json: bool, **hardware: object) -> None:
     """Design a controller (by default the paper's sliding-manifold output feedback, Theorem 1).
 
-    With an actuator option the design is for the plant with those actuators. With any hardware
-    option (or --hardware) the design is judged on the sampled loop, and an export holds the
-    discretised controller: refused when its sampled loop is unstable."""
+    With any hardware option (or --hardware) the design is judged on the sampled loop with the
+    actuator of the actuator options (their defaults unless --ideal-actuator), as every command
+    runs it, and an export holds the discretised controller: refused when its sampled loop is
+    unstable. A method designed for the hardware (sliding-manifold-constrained) always is, and is
+    judged and exported on the hardware it was designed for. Methods that model the actuators (lqg,
+    hinf, sliding-manifold-constrained) are designed on the plant with them; the others on the
+    ideal plant, unless an actuator option is given."""
     if export_path is None:
         not_with("file_format", "--format", "without --export", "it is the format of the file --export writes")
     hardware_given = {key: hardware[key] for key in HARDWARE_OPTIONS}
-    use_hardware = check_hardware or any(value is not None and value is not False for value in hardware_given.values())
     actuator_given = hardware_given["actuator_bandwidth_hz"] is not None or hardware_given["actuator_order"] is not None
     speed_m_s = PAPER_SPEED_M_S if speed is None else km_h_to_m_s(speed)
     measured_signals(sensors, signals)  # one of them, --sensors a named layout
@@ -123,9 +135,12 @@ def design(method: str, speed: float | None, sensors: str | None, signals: str |
     case = controller_case(method, sensors)  # (a layout named in METHOD@LAYOUT wins over --sensors)
     if signals is not None and not case.entry.custom_signals:
         raise ControllerSelectionError(f"the {case.method} controller is not designed on custom signals")
+    use_hardware = (check_hardware or _designed_for_hardware(case.entry)
+                    or any(value is not None and value is not False for value in hardware_given.values()))
     plant = build_plant(load_vehicle(vehicle_source), speed_m_s, signals if signals is not None else case.layout)
-    constraints = hardware_from_options(hardware_given, actuator_by_default=False) if use_hardware else None
-    design_plant = constraints.plant(plant) if constraints is not None and actuator_given else plant
+    constraints = hardware_from_options(hardware_given) if use_hardware else None
+    on_actuators = constraints is not None and (actuator_given or case.entry.with_actuators)
+    design_plant = constraints.plant(plant) if on_actuators else plant
     settings = {"eps": eps, "nu": nu, "rho": rho, "sliding_poles": _parse_poles(sliding_poles),
                 "boundary_layer": boundary_layer, "proceed": proceed}
     designer = _designer(case.entry, given(settings), constraints)

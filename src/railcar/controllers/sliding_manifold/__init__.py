@@ -1,6 +1,7 @@
 """The paper's controller: the MIMO high-order sliding-manifold output feedback of Theorem 1.
 
 * :mod:`.assumptions` every assumption of Theorem 1 as a named check;
+* :mod:`.pbh` the controllability and observability tests on a scaled pencil;
 * :mod:`.designer` the four-step design procedure (:class:`SlidingManifoldDesigner`);
 * :mod:`.controller` the designed controller, its left matrix fraction (15) and realisation;
 * :mod:`.eps_scan` the choice of eps and eps_0 (:class:`EpsScan`);

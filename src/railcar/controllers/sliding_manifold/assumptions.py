@@ -1,6 +1,7 @@
 """The assumptions of the paper's Theorem 1, each a named check with its numbers.
 
-Controllable and observable (scaled PBH), (i) minimum phase, (ii) a matched disturbance
+Controllable and observable (the PBH test on a scaled pencil, :mod:`.pbh`: its verdict does not
+depend on the units of the states and inputs), (i) minimum phase, (ii) a matched disturbance
 ``chi = B g``, (iii) a uniform relative degree rho with ``H_k = 0`` for ``k < rho`` and an
 invertible ``H_rho``, ``nu >= rho``, and the Hurwitz conditions (10), (11), (14) and (12) on
 the design polynomials and W. A failed check raises its own exception
@@ -30,20 +31,21 @@ from ...errors import (
 from ...lti import Plant
 from ...lti.balance import balance_state_space
 from ...lti.structure import (
-    PBH_RTOL,
     SINGULAR_CONDITION,
     RelativeDegree,
-    controllability_margin,
     equilibrated_condition_number,
     in_open_left_half_plane,
     markov_parameters,
-    observability_margin,
 )
+from .pbh import SCALED_PBH_RTOL, scaled_controllability_margin, scaled_observability_margin
 
 __all__ = [
+    "CLOSED_LOOP_CHECK",
     "MATCHED_RTOL",
+    "UNSTABLE_WARNING",
     "AssumptionCheck",
     "AssumptionReport",
+    "check_closed_loop",
     "check_controllable",
     "check_hurwitz",
     "check_markov_parameter_invertible",
@@ -60,6 +62,10 @@ __all__ = [
 MATCHED_RTOL = 1.0e-9
 #: Singular values of the balanced B below this fraction of the largest do not span its range.
 RANGE_RTOL = 1.0e-12
+#: The name of the check of the closed loop on the true plant, and the start of the warning a design
+#: that proceeds past an unstable one carries: both are of the eps the controller holds.
+CLOSED_LOOP_CHECK = "closed_loop_stable"
+UNSTABLE_WARNING = "closed loop unstable: "
 
 
 @dataclass(frozen=True)
@@ -111,6 +117,13 @@ class AssumptionReport:
     def failures(self) -> list[AssumptionCheck]:
         return [check for check in self.checks if not check.passed]
 
+    def replaced(self, check: AssumptionCheck) -> AssumptionReport:
+        """The report with the check of ``check``'s name replaced by it (appended when there is none)."""
+        names = [known.name for known in self.checks]
+        if check.name not in names:
+            return AssumptionReport((*self.checks, check))
+        return AssumptionReport(tuple(check if known.name == check.name else known for known in self.checks))
+
     def as_dict(self) -> dict[str, dict[str, Any]]:
         """Name to ``{"passed", "detail", "reference"}``, for JSON."""
         return {c.name: {"passed": c.passed, "detail": c.detail, "reference": c.reference}
@@ -126,21 +139,23 @@ def _largest_real_part(values: np.ndarray) -> float:
     return float(np.max(np.real(values))) if len(values) else float("-inf")
 
 
-def _pbh_check(name: str, margin: float, where: complex, reference: str) -> AssumptionCheck:
-    return AssumptionCheck(name, margin > PBH_RTOL,
-                           f"smallest scaled PBH singular value {margin:.3g} (at lambda = {where:.4g}; "
-                           f"threshold {PBH_RTOL:.0e})", reference, {"pbh_margin": margin})
+def _pbh_check(name: str, margin: float, where: complex, reference: str, pencil: str) -> AssumptionCheck:
+    return AssumptionCheck(name, margin > SCALED_PBH_RTOL,
+                           f"smallest singular value ratio of the scaled PBH pencil {pencil} {margin:.3g} (at lambda "
+                           f"= {where:.4g}; threshold {SCALED_PBH_RTOL:.0e})", reference,
+                           {"pbh_margin": margin, "where": where})
 
 
 def check_controllable(plant: Plant) -> AssumptionCheck:
-    """Theorem 1: (A, B) completely controllable (scaled PBH)."""
-    return _pbh_check("controllable", *controllability_margin(plant.A, plant.B),
-                      "Theorem 1: completely controllable")
+    """Theorem 1: (A, B) completely controllable (PBH on the scaled pencil, :mod:`.pbh`)."""
+    return _pbh_check("controllable", *scaled_controllability_margin(plant.A, plant.B),
+                      "Theorem 1: completely controllable", "[lambda I - A, B]")
 
 
 def check_observable(plant: Plant) -> AssumptionCheck:
-    """Theorem 1: (A, C) completely observable (scaled PBH)."""
-    return _pbh_check("observable", *observability_margin(plant.A, plant.C), "Theorem 1: completely observable")
+    """Theorem 1: (A, C) completely observable (PBH on the scaled pencil, :mod:`.pbh`)."""
+    return _pbh_check("observable", *scaled_observability_margin(plant.A, plant.C),
+                      "Theorem 1: completely observable", "[lambda I - A; C]")
 
 
 def check_minimum_phase(zeros: np.ndarray) -> AssumptionCheck:
@@ -216,6 +231,13 @@ def check_markov_parameter_invertible(H_rho: np.ndarray, rho: int) -> Assumption
         f"H_{rho} = C A^{rho - 1} B has equilibrated condition number {condition:.3g} "
         f"(singular above {SINGULAR_CONDITION:.0e})",
         "assumption (iii): H_rho invertible", {"condition_number": condition})
+
+
+def check_closed_loop(max_real_eigenvalue: float, eps: float) -> AssumptionCheck:
+    """The closed loop on the true plant at ``eps``: every pole in the open left half plane."""
+    return AssumptionCheck(CLOSED_LOOP_CHECK, max_real_eigenvalue < 0,
+                           f"largest real part of the closed-loop poles {max_real_eigenvalue:.6g} 1/s at eps = "
+                           f"{eps:.4g}", "closed loop on the true plant", {"max_real_eigenvalue": max_real_eigenvalue})
 
 
 def check_hurwitz(name: str, roots: np.ndarray, what: str, reference: str) -> AssumptionCheck:

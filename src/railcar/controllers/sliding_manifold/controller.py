@@ -16,7 +16,7 @@ from ...lti import LeftMatrixFraction, NamedSystem, Plant, StateSpaceRealization
 from ...lti.balance import balance_state_space
 from ...units import as_positive
 from ..base import check_plant_fits, controller_header
-from .assumptions import AssumptionReport
+from .assumptions import CLOSED_LOOP_CHECK, UNSTABLE_WARNING, AssumptionReport, check_closed_loop
 from .eps_scan import EPS_SCAN_UPPER, EpsScan, scan_eps
 from .loop import equivalent_closed_loop, equivalent_closed_loop_matrix
 
@@ -239,5 +239,22 @@ class SlidingManifoldController:
                 and _is_diagonal(self.W, np.max(np.abs(self.W))))
 
     def with_eps(self, eps: float) -> SlidingManifoldController:
-        """The same design with another eps (all other matrices, and the eps scan, unchanged)."""
-        return dataclasses.replace(self, eps=as_positive("eps", eps, "s", DesignError))
+        """The same design with another eps (all other matrices, and the eps scan, unchanged). A check of
+        the closed loop in :attr:`assumptions` (and its warning) is made again at the new eps: what the
+        design reports, and an export holds, is the loop of the eps it holds."""
+        moved = dataclasses.replace(self, eps=as_positive("eps", eps, "s", DesignError))
+        if any(check.name == CLOSED_LOOP_CHECK for check in self.assumptions):
+            return moved.with_closed_loop_check()
+        return moved
+
+    def with_closed_loop_check(self) -> SlidingManifoldController:
+        """The controller with the check of its closed loop on the true plant at its own eps in
+        :attr:`assumptions` (in place of any earlier one) and, when that loop is unstable, the warning
+        saying so in :attr:`warnings` (in place of any earlier one)."""
+        check = check_closed_loop(self.closed_loop_spectral_abscissa, self.eps)
+        warnings = tuple(warning for warning in self.warnings if not warning.startswith(UNSTABLE_WARNING))
+        if not check.passed:
+            warnings += (f"{UNSTABLE_WARNING}{check.detail}",)
+        checked = dataclasses.replace(self, assumptions=self.assumptions.replaced(check), warnings=warnings)
+        checked.__dict__["closed_loop_poles"] = self.closed_loop_poles  # the same loop: its poles are kept
+        return checked

@@ -41,6 +41,7 @@ from ..base import check_plant
 from .assumptions import (
     AssumptionCheck,
     AssumptionReport,
+    check_closed_loop,
     check_controllable,
     check_hurwitz,
     check_markov_parameter_invertible,
@@ -220,18 +221,11 @@ class SlidingManifoldDesigner:
             plant_zeros=zeros, lower_markov_norms=lower_norms)
         controller = self._with_chosen_eps(controller)
         eps = controller.eps
-        margin = controller.closed_loop_spectral_abscissa
-        stable = AssumptionCheck("closed_loop_stable", margin < 0,
-                                 f"largest real part of the closed-loop poles {margin:.6g} 1/s at eps = {eps:.4g}",
-                                 "closed loop on the true plant", {"max_real_eigenvalue": margin})
-        checks.append(stable)
-        controller = dataclasses.replace(controller, assumptions=AssumptionReport(tuple(checks)))
-        if not stable.passed:
-            if not self.proceed:
-                raise UnstableDesignError(f"the closed loop is unstable at eps = {eps:.4g}: {stable.detail}")
-            warnings.append(f"closed loop unstable: {stable.detail}")
-            controller = dataclasses.replace(controller, warnings=tuple(warnings))
-        return controller
+        stable = check_closed_loop(controller.closed_loop_spectral_abscissa, eps)
+        if not stable.passed and not self.proceed:
+            raise UnstableDesignError(f"the closed loop is unstable at eps = {eps:.4g}: {stable.detail}")
+        # the check (and its warning) is of the eps the controller holds: with_eps keeps it so
+        return controller.with_closed_loop_check()
 
     def _with_chosen_eps(self, controller: SlidingManifoldController) -> SlidingManifoldController:
         """Step 4: the given eps, or the separation rule capped at half of eps_0. The eps scan is
