@@ -22,6 +22,7 @@ from railcar.controllers.track_design import (
 )
 from railcar.dynamics import FLOOR_ACCELERATIONS, build_plant, wheelset_delays
 from railcar.dynamics.actuator import Actuator
+from railcar.dynamics.plant import RELATIVE_DISPLACEMENTS
 from railcar.errors import DesignError
 from railcar.evaluation.comfort import WEIGHTINGS
 from railcar.excitation.track import ERRISpectrum, shaping_filter
@@ -57,13 +58,18 @@ def test_the_generalised_plant_is_the_car_on_the_delayed_track_through_the_weigh
         X_t = np.linalg.solve(s * np.eye(plant.A.shape[0]) - plant.A, plant.B_track)
         floor = (plant.C_performance[rows] @ X_t + plant.D_performance_track[rows]) @ track
         expected = _response(weighting.A, weighting.B, weighting.C, weighting.D, s)[0, 0] * floor
-        actual = _response(g.A, g.B_w, g.C_z, np.zeros((len(rows), 1)), s)[:, 0]
+        actual = _response(g.A, g.B_w, g.C_z, np.zeros((g.C_z.shape[0], 1)), s)[:, 0]
         # the Pade cascades hold each delay's phase to 0.05 rad: the error is at most |e^(0.05 j) - 1|
-        assert np.max(np.abs(actual - expected)) <= 0.06 * np.max(np.abs(expected))
+        floors = len(rows)
+        assert np.max(np.abs(actual[:floors] - expected)) <= 0.06 * np.max(np.abs(expected))
+        relative = [list(plant.performance_names).index(name) for name in RELATIVE_DISPLACEMENTS]
+        expected_relative = (plant.C_performance[relative] @ X_t + plant.D_performance_track[relative]) @ track
+        scale = design.relative_displacement_scale_m
+        assert np.max(np.abs(actual[floors:] * scale - expected_relative)) <= 0.06 * np.max(np.abs(expected_relative))
         X_u = np.linalg.solve(s * np.eye(plant.A.shape[0]) - plant.A, plant.B)
         expected_u = _response(weighting.A, weighting.B, weighting.C, weighting.D, s)[0, 0] * (
             plant.C_performance[rows] @ X_u + plant.D_performance_control[rows])
-        np.testing.assert_allclose(_response(g.A, g.B_u, g.C_z, g.D_zu, s), expected_u, rtol=1e-8,
+        np.testing.assert_allclose(_response(g.A, g.B_u, g.C_z, g.D_zu, s)[:floors], expected_u, rtol=1e-8,
                                    atol=1e-10 * np.max(np.abs(expected_u)))
         measured = _response(g.A, g.B_u, g.C_y, np.zeros((4, 4)), s)
         np.testing.assert_allclose(measured, plant.C @ X_u, rtol=1e-8, atol=1e-12 * np.max(np.abs(plant.C @ X_u)))

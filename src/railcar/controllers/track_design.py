@@ -41,13 +41,15 @@ import numpy as np
 import scipy.linalg
 import scipy.stats
 
+from ..disturbance_band import DISTURBANCE_BAND_HZ
 from ..dynamics import FLOOR_ACCELERATIONS, wheelset_delays
+from ..dynamics.plant import RELATIVE_DISPLACEMENTS
 from ..errors import AnalysisError, DesignError
 from ..lti import Plant, StateSpaceRealization
 from ..lti.delay import delay_sections, pade_delay
 from ..lti.riccati import stabilising_riccati
 from ..lti.stochastic import stability_and_covariance
-from ..units import as_instance, as_positive
+from ..units import as_instance, as_non_negative, as_positive
 from .base import MIN_DECAY_RATE_PER_S
 from .realised import RealisedController
 
@@ -70,6 +72,17 @@ FORCE_BUDGET_RTOL = 0.01
 #: delay and hold would eat its phase.
 DEFAULT_ROLLOFF_HZ = 10.0
 DEFAULT_ROLLOFF_RATIO = 100.0
+#: The estimator's allowance for the model being wrong (N rms on each wheelset over the paper's
+#: disturbance band, :data:`railcar.disturbance_band.DISTURBANCE_BAND_HZ`): a car in service differs
+#: from its model in conicity, creep and mass, and that difference acts on the wheelsets as an
+#: unknown force. An estimator that believes only in the track trusts the nominal model so fully
+#: that no other car survives it; this process noise, at the plant's force inputs, brings back the
+#: regulator's robustness at those inputs (the idea of loop transfer recovery). Not in the force budget.
+DEFAULT_MODEL_ERROR_FORCE_RMS_N = 1.5e3
+#: The wheelsets' displacements relative to the track are weighed too, each divided by this (m;
+#: Bryson's rule: what is acceptable, a fraction of the flange clearance): the comfort weighting alone
+#: would let the wheelsets roam, and damping them is what keeps a car of another conicity stable.
+DEFAULT_RELATIVE_DISPLACEMENT_SCALE_M = 2.0e-3
 #: Where the bisection on the force weight looks (N): from a whisper to a hundred times the limit.
 FORCE_WEIGHT_RANGE_N = (1.0, 1.0e6)
 
@@ -98,6 +111,8 @@ class TrackDesign:
     highest_rad_s: float | None = None
     rolloff_hz: float | None = DEFAULT_ROLLOFF_HZ
     rolloff_ratio: float = DEFAULT_ROLLOFF_RATIO
+    model_error_force_rms_n: float = DEFAULT_MODEL_ERROR_FORCE_RMS_N
+    relative_displacement_scale_m: float | None = DEFAULT_RELATIVE_DISPLACEMENT_SCALE_M
 
     def __post_init__(self) -> None:
         as_instance("track", self.track, TrackShaping, "a track shaping filter (railcar.excitation.design_shaping)",
@@ -112,6 +127,9 @@ class TrackDesign:
             raise DesignError(f"the fraction of time at the force limit must be below 1, got {fraction:g}")
         if self.highest_rad_s is not None:
             as_positive("highest design frequency", self.highest_rad_s, "rad/s", DesignError)
+        as_non_negative("model error force", self.model_error_force_rms_n, "N", DesignError)
+        if self.relative_displacement_scale_m is not None:
+            as_positive("relative displacement scale", self.relative_displacement_scale_m, "m", DesignError)
         if self.rolloff_hz is not None:
             as_positive("roll-off frequency", self.rolloff_hz, "Hz", DesignError)
         if not as_positive("roll-off ratio", self.rolloff_ratio, "", DesignError) >= 1.0:
@@ -121,7 +139,8 @@ class TrackDesign:
         return {"design_track": self.track.name, "weighting": self.weighting_name,
                 "force_budget_rms_n": self.force_budget_rms_n, "limit_fraction": self.limit_fraction,
                 "highest_design_frequency_rad_s": self.highest_rad_s, "rolloff_hz": self.rolloff_hz,
-                "rolloff_ratio": self.rolloff_ratio}
+                "rolloff_ratio": self.rolloff_ratio, "model_error_force_rms_n": self.model_error_force_rms_n,
+                "relative_displacement_scale_m": self.relative_displacement_scale_m}
 
 
 def force_budget_n(force_limit_n: float | None, channels: int, fraction: float = DEFAULT_LIMIT_FRACTION
@@ -136,11 +155,13 @@ def force_budget_n(force_limit_n: float | None, channels: int, fraction: float =
 
 @dataclass(frozen=True)
 class GeneralisedPlant:
-    """``x' = A x + B_w w + B_u u``, ``z = C_z x + D_zu u`` (weighted floor accelerations),
-    ``y = C_y x`` (plus the sensor noise); the index sets of its parts."""
+    """``x' = A x + B_w w + B_f f + B_u u``, ``z = C_z x + D_zu u`` (weighted floor accelerations),
+    ``y = C_y x`` (plus the sensor noise), ``f`` the forces on the wheelsets the estimator allows for
+    the model's error; the index sets of its parts."""
 
     A: np.ndarray
     B_w: np.ndarray
+    B_f: np.ndarray
     B_u: np.ndarray
     C_z: np.ndarray
     D_zu: np.ndarray
@@ -236,6 +257,9 @@ def track_generalised_plant(plant: Plant, design: TrackDesign, input_delay_s: fl
     A[plant_rows, track_rows] = B_t_plant @ C_t
     B_w[plant_rows] = B_t_plant @ D_t
     B_u[plant_rows] = B_p
+    B_f = np.zeros((N, plant.B_disturbance.shape[1]))
+    B_f[:n_p] = plant.B_disturbance
+    D_af = plant.D_performance_disturbance[rows]
     A[track_rows, track_rows] = A_t
     B_w[track_rows] = B_t
     C_z = np.zeros((floors, N))
@@ -250,12 +274,24 @@ def track_generalised_plant(plant: Plant, design: TrackDesign, input_delay_s: fl
         A[w] += W.B @ a_state
         B_w[w] += W.B @ a_noise
         B_u[w] = W.B @ a_control
+        B_f[w] = W.B @ D_af[i:i + 1]
         C_z[i, w] = W.C[0]
         C_z[i] += W.D[0, 0] * a_state[0]
         D_zu[i] = W.D[0, 0] * a_control[0]
         if np.any(W.D[0, 0] * a_noise):
             raise DesignError("the weighted floor acceleration depends on the track's white noise directly: "
                               "the track's shaping filter must be strictly proper")
+    if design.relative_displacement_scale_m is not None:  # y_j - y_tj, weighed directly
+        relative = [names.index(name) for name in RELATIVE_DISPLACEMENTS]
+        C_rel = np.zeros((len(relative), N))
+        C_rel[:, plant_rows] = np.hstack([plant.C_performance[relative],
+                                          np.zeros((len(relative), n_x - n_p))])
+        C_rel[:, track_rows] = plant.D_performance_track[relative] @ C_t
+        if delay is not None:
+            C_rel[:, n_p:n_x] = plant.D_performance_control[relative] @ C_d
+        D_rel = plant.D_performance_control[relative] @ (D_d if delay is not None else np.eye(m))
+        C_z = np.vstack([C_z, C_rel / design.relative_displacement_scale_m])
+        D_zu = np.vstack([D_zu, D_rel / design.relative_displacement_scale_m])
     # The command's weight (s / w_1 + 1) / (s / w_2 + 1) = r + r (w_1 - w_2) / (s + w_2), r = w_2 / w_1.
     C_r, D_r = np.zeros((m, N)), np.eye(m)
     if n_r:
@@ -273,7 +309,7 @@ def track_generalised_plant(plant: Plant, design: TrackDesign, input_delay_s: fl
         raise DesignError("the measured outputs depend on the track's white noise directly: "
                           "the track's shaping filter must be strictly proper")
     index = np.arange(N)
-    return GeneralisedPlant(A, B_w, B_u, C_z, D_zu, C_y_g, C_r, D_r, index[plant_rows], index[track_rows],
+    return GeneralisedPlant(A, B_w, B_f, B_u, C_z, D_zu, C_y_g, C_r, D_r, index[plant_rows], index[track_rows],
                             index[n_x + n_t:], tuple(sections))
 
 
@@ -305,7 +341,8 @@ def _regulator(g: GeneralisedPlant, force_weight_n: float) -> np.ndarray:
     return K
 
 
-def _estimator(g: GeneralisedPlant, noise_rms: np.ndarray, sample_time_s: float) -> np.ndarray:
+def _estimator(g: GeneralisedPlant, noise_rms: np.ndarray, sample_time_s: float,
+               model_noise: np.ndarray | None = None) -> np.ndarray:
     """L of the Kalman filter: the (dual) Riccati equation on the plant and the track, the
     weighting's part from ``A_ww S_wo + S_wo (A_oo - L_o C_o)^T = -(A_wo S_oo + G_w G_o^T)``; the
     measurements scaled by their noise (unit intensity times h) so that the equation is balanced."""
@@ -313,7 +350,8 @@ def _estimator(g: GeneralisedPlant, noise_rms: np.ndarray, sample_time_s: float)
     weighting = g.weighting_states
     A_oo, A_wo, A_ww = (g.A[np.ix_(observed, observed)], g.A[np.ix_(weighting, observed)],
                         g.A[np.ix_(weighting, weighting)])
-    G_o, G_w = g.B_w[observed], g.B_w[weighting]
+    G = g.B_w if model_noise is None else np.hstack([g.B_w, model_noise])
+    G_o, G_w = G[observed], G[weighting]
     C_o = g.C_y[:, observed] / noise_rms[:, None]
     V = np.eye(len(noise_rms)) * sample_time_s
     S_oo, L_o_t = stabilising_riccati(A_oo.T, C_o.T, G_o @ G_o.T, V, None, "Kalman filter's Riccati equation")
@@ -371,7 +409,9 @@ def design_for_track(plant: Plant, design: TrackDesign, noise_rms: np.ndarray, s
         raise DesignError("a design for the track needs a force budget: give one, or a hardware force limit")
     try:
         g = track_generalised_plant(plant, design, input_delay_s)
-        L = _estimator(g, noise, sample_time_s)
+        band_hz = DISTURBANCE_BAND_HZ[1] - DISTURBANCE_BAND_HZ[0]
+        model_noise = g.B_f * (design.model_error_force_rms_n / np.sqrt(2 * band_hz))
+        L = _estimator(g, noise, sample_time_s, model_noise)
         low, high = (_gains(g, w, noise, sample_time_s, L) for w in FORCE_WEIGHT_RANGE_N)
         if low.force_rms_n > budget:
             raise DesignError(f"even the lightest force weight ({low.force_weight_n:g} N) needs "

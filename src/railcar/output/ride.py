@@ -46,21 +46,23 @@ def _table(entries: list[dict], with_simulation: bool) -> list[str]:
     if with_simulation:
         lines += ["", "Seeded simulation on the synthesised track (the active controllers through their digital "
                   "implementation):", "",
-                  "| controller | Wz | N_MV (5 s windows) | floor rms [m/s^2] | Wd rms [m/s^2] "
-                  "| wheelset-track rms [mm] "
+                  "| controller | designed for | Wz | N_MV (5 s windows) | floor rms [m/s^2] | Wd rms [m/s^2] "
+                  "| Wd improvement [dB] | wheelset-track rms [mm] "
                   "| flange contact fraction | force rms [kN] | time at the force limit |",
-                  "|---|---|---|---|---|---|---|---|---|"]
+                  "|---|---|---|---|---|---|---|---|---|---|---|"]
         for e in entries:
             s = e.get("simulation")
+            designed_for = e.get("designed_for") or "-"
             if not s:
                 reason = "sampled loop unstable" if e.get("sampled_stable") is False else "none"
-                lines.append(f"| {e['controller']} | {reason} | | | | | | | |")
+                lines.append(f"| {e['controller']} | {designed_for} | {reason} | | | | | | | | |")
                 continue
             if "error" in s:
-                lines.append(f"| {e['controller']} | {s['error']} | | | | | | | |")
+                lines.append(f"| {e['controller']} | {designed_for} | {s['error']} | | | | | | | | |")
                 continue
-            lines.append(f"| {e['controller']} | {cell(s['wz_lateral'])} | {cell(s['n_mv'])} "
+            lines.append(f"| {e['controller']} | {designed_for} | {cell(s['wz_lateral'])} | {cell(s['n_mv'])} "
                          f"| {cell(s['car_lateral_acc_rms_m_s2'])} | {cell(s['car_lateral_acc_weighted_rms_m_s2'])} "
+                         f"| {cell(s.get('wd_improvement_db'))} "
                          f"| {cell(s['wheelset_track_relative_rms_m'], 1e3)} | {cell(s['flange_contact_fraction'])} "
                          f"| {cell(s['control_force_rms_n'], 1e-3)} | {cell(s.get('force_limit_fraction'))} |")
     return lines
@@ -79,8 +81,10 @@ def ride_markdown(result: RideResult) -> str:
              f"Floor: {floor}. Flange clearance {c.flange_clearance_m * 1e3:g} mm. Hardware: "
              f"{c.hardware.implementation.sample_rate_hz:g} Hz, {c.hardware.implementation.delay_samples} samples of "
              f"delay, force limit {c.hardware.implementation.force_limit_n} N.", "",
-             "Stationary ride from the frequency domain (wheelset delays exact), worst floor point and wheelset. "
-             "N_MV is the lateral part only (the model has no vertical or longitudinal motion).", ""]
+             "Stationary ride from the frequency domain (wheelset delays exact), worst floor point and wheelset: "
+             "the continuous linear loop, **without the force limit, the sampling and the sensor noise** (the "
+             "seeded simulation below has them). N_MV is the lateral part only (the model has no vertical or "
+             "longitudinal motion).", ""]
     lines += _table(data["controllers"], c.simulate)
     if data["equal_force"]:
         lines += ["", f"## At equal rms control force ({cell(data['equal_force_n'], 1e-3)} kN)", "",

@@ -12,12 +12,40 @@ on the bare plant.
 from __future__ import annotations
 
 from ..controllers import Controller, ControllerCase, controller_case
+from ..controllers.track_design import TrackDesign
 from ..dynamics import build_plant
 from ..dynamics.plant import RailcarPlant
 from ..evaluation import Hardware
+from ..evaluation.comfort import WEIGHTINGS
+from ..excitation.track import DEFAULT_BAND_WAVELENGTHS_M, MeasuredTrack, TrackSpectrum, shaping_filter
 from ..vehicle import VehicleParameters
 
-__all__ = ["design_case", "design_controller", "evaluation_plant"]
+__all__ = ["DESIGN_FOR_PAPER", "DESIGN_FOR_RIDDEN", "DESIGN_TRACK_SETTING", "design_case", "design_controller",
+           "evaluation_plant", "track_design", "track_designed"]
+
+#: The designer setting that takes a :class:`~railcar.controllers.track_design.TrackDesign`: a method
+#: whose designer has it is designed for the track when a study is given one; the others are designed
+#: for the paper's force disturbance as before, and say so (:func:`track_designed`).
+DESIGN_TRACK_SETTING = "design_track"
+#: What a study's ``design_track`` may say besides a track's name or file: the paper's force
+#: disturbance (Section 4), or the track the study rides.
+DESIGN_FOR_PAPER = "paper"
+DESIGN_FOR_RIDDEN = "ridden"
+
+
+def track_design(source: TrackSpectrum | MeasuredTrack,
+                 band_wavelengths_m: tuple[float, float] = DEFAULT_BAND_WAVELENGTHS_M) -> TrackDesign:
+    """What a design for the track ``source`` (a spectrum, or a measured track by its periodogram) is
+    designed for: its shaping filter without the low edge (:func:`railcar.excitation.shaping_filter`,
+    ``low_edge=False``) and ISO 2631-1's Wd without its band limits on the floor accelerations."""
+    spectrum = source.periodogram(band_wavelengths_m) if isinstance(source, MeasuredTrack) else source
+    return TrackDesign(shaping_filter(spectrum, band_wavelengths_m, low_edge=False),
+                       WEIGHTINGS["Wd"].realization(band_limits=False), "Wd")
+
+
+def track_designed(name: str | ControllerCase) -> bool:
+    """Whether case ``name``'s method can be designed for the track."""
+    return DESIGN_TRACK_SETTING in _case(name).entry.settings()
 
 
 def _case(name: str | ControllerCase) -> ControllerCase:
@@ -32,18 +60,20 @@ def evaluation_plant(name: str | ControllerCase, vehicle: VehicleParameters, spe
     return build_plant(vehicle, speed_m_s, case.layout, hardware.actuator if case.entry.measures else None)
 
 
-def design_case(name: str | ControllerCase, vehicle: VehicleParameters, speed_m_s: float, hardware: Hardware
-                ) -> Controller:
+def design_case(name: str | ControllerCase, vehicle: VehicleParameters, speed_m_s: float, hardware: Hardware,
+                design_track: TrackDesign | None = None) -> Controller:
     """The controller of case ``name`` designed for ``vehicle`` at ``speed_m_s`` on ``hardware``
-    (the passive car's is :class:`~railcar.controllers.PassiveController`)."""
+    (the passive car's is :class:`~railcar.controllers.PassiveController`); with ``design_track``,
+    a method that can (:func:`track_designed`) is designed for that track."""
     case = _case(name)
     ideal = build_plant(vehicle, speed_m_s, case.layout)
     design_plant = hardware.plant(ideal) if case.entry.with_actuators else ideal
-    return case.entry.designer(hardware).design(design_plant)
+    settings = {DESIGN_TRACK_SETTING: design_track} if design_track is not None and track_designed(case) else {}
+    return case.entry.designer(hardware, **settings).design(design_plant)
 
 
-def design_controller(name: str | ControllerCase, vehicle: VehicleParameters, speed_m_s: float, hardware: Hardware
-                      ) -> Controller | None:
+def design_controller(name: str | ControllerCase, vehicle: VehicleParameters, speed_m_s: float, hardware: Hardware,
+                      design_track: TrackDesign | None = None) -> Controller | None:
     """:func:`design_case`, ``None`` for the passive car (a study then runs the bare plant)."""
     case = _case(name)
-    return design_case(case, vehicle, speed_m_s, hardware) if case.entry.measures else None
+    return design_case(case, vehicle, speed_m_s, hardware, design_track) if case.entry.measures else None

@@ -32,6 +32,7 @@ from ..controllers import (
     sampled_loop,
     simulate_digital_loop,
 )
+from ..controllers.track_design import TrackDesign
 from ..dynamics import FLOOR_ACCELERATIONS, PAPER_SPEED_M_S, wheelset_delays
 from ..dynamics.plant import RELATIVE_DISPLACEMENTS, RailcarPlant
 from ..errors import DigitalImplementationError, ExperimentError, ModelRangeWarning, RailcarError
@@ -59,7 +60,14 @@ from ..excitation.track import (
 from ..lti import simulate_system, time_grid
 from ..units import as_positive, as_speed, m_s_to_kmh
 from ..vehicle import VehicleParameters
-from .designs import design_controller, evaluation_plant
+from .designs import (
+    DESIGN_FOR_PAPER,
+    DESIGN_FOR_RIDDEN,
+    design_controller,
+    evaluation_plant,
+    track_design,
+    track_designed,
+)
 
 __all__ = ["RideConfig", "RideEntry", "RideResult", "RideSimulation", "SimulationFailure", "equal_force_gain",
            "ride_steps", "run_ride", "track_source"]
@@ -92,6 +100,10 @@ class RideConfig:
     simulate: bool = True
     equal_force_n: float | None = None
     points: int = RIDE_POINTS
+    #: what the designs that can be designed for a track are designed for: ``ridden`` (the track
+    #: ridden), ``paper`` (the paper's force disturbance, as the other designs are), or a track's name
+    #: or file (:func:`track_source`)
+    design_track: str = DESIGN_FOR_RIDDEN
 
     def __post_init__(self) -> None:
         if not self.speeds_m_s:
@@ -102,6 +114,10 @@ class RideConfig:
         as_positive("flange clearance", self.flange_clearance_m, "m", ExperimentError)
         if self.equal_force_n is not None:
             as_positive("equal rms force", self.equal_force_n, "N", ExperimentError)
+        if not isinstance(self.design_track, str):
+            raise ExperimentError(f"the design track is a name or a file, got {self.design_track!r}")
+        if self.design_track not in (DESIGN_FOR_PAPER, DESIGN_FOR_RIDDEN):
+            track_source(self.design_track)  # an unknown name or a bad file is refused here
 
     @property
     def speed_m_s(self) -> float:
@@ -157,10 +173,13 @@ class RideEntry:
     error: str | None = None
     output_gain: float = 1.0
     controller: Controller | None = field(default=None, repr=False)
+    #: the disturbance the controller was designed for: a track's name, or the paper's force
+    designed_for: str | None = None
 
     def to_dict(self) -> dict[str, Any]:
         base = {"controller": self.name, "speed_m_s": self.speed_m_s, "speed_km_h": m_s_to_kmh(self.speed_m_s),
-                "output_gain": self.output_gain, "sampled_stable": self.sampled_stable}
+                "output_gain": self.output_gain, "sampled_stable": self.sampled_stable,
+                "designed_for": self.designed_for}
         if self.response is None:
             return base | {"stable": False, "designed": False, "error": self.error}
         simulation = None if self.simulation is None else self.simulation.to_dict()
@@ -168,6 +187,19 @@ class RideEntry:
         data["controller"] = self.name
         return {key: (None if isinstance(value, float) and not np.isfinite(value) else value)
                 for key, value in data.items()}
+
+
+def _with_improvement(entries: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Each simulation's Wd improvement over the passive car's in the same seeded run, dB
+    (``20 log10(Wd_passive / Wd)``): the figure a field test reports, through the hardware."""
+    passive = next((e.get("simulation") for e in entries if e["controller"] == "passive"), None)
+    reference = passive.get("car_lateral_acc_weighted_rms_m_s2") if isinstance(passive, dict) else None
+    for entry in entries:
+        simulation = entry.get("simulation")
+        if isinstance(simulation, dict) and reference and simulation.get("car_lateral_acc_weighted_rms_m_s2"):
+            simulation["wd_improvement_db"] = float(20 * np.log10(
+                reference / simulation["car_lateral_acc_weighted_rms_m_s2"]))
+    return entries
 
 
 @dataclass(frozen=True)
@@ -191,7 +223,7 @@ class RideResult:
                 "band_wavelengths_m": list(c.band_wavelengths_m), "flange_clearance_m": c.flange_clearance_m,
                 "floor_height_m": self.vehicle.h_f, "floor_height_given": self.vehicle.floor_height_given,
                 "hardware": c.hardware.to_dict(), "duration_s": c.duration_s, "seed": c.seed,
-                "controllers": [e.to_dict() for e in self.at(c.speed_m_s)],
+                "controllers": _with_improvement([e.to_dict() for e in self.at(c.speed_m_s)]),
                 "speed_sweep": [e.to_dict() for e in self.entries if e.speed_m_s != c.speed_m_s],
                 "equal_force_n": self.equal_force_n,
                 "equal_force": [e.to_dict() for e in self.equal_force],
@@ -224,9 +256,28 @@ def track_source(name: str) -> tuple[TrackSpectrum | None, MeasuredTrack | None]
                           f"not {','.join(header)!r}")
 
 
-def _design(name: str, vehicle: VehicleParameters, speed: float, hardware: Hardware
-            ) -> tuple[Controller | None, RailcarPlant]:
-    return design_controller(name, vehicle, speed, hardware), evaluation_plant(name, vehicle, speed, hardware)
+def _design(name: str, vehicle: VehicleParameters, speed: float, hardware: Hardware,
+            design: TrackDesign | None = None) -> tuple[Controller | None, RailcarPlant]:
+    return (design_controller(name, vehicle, speed, hardware, design),
+            evaluation_plant(name, vehicle, speed, hardware))
+
+
+def _designed_for(name: str, design: TrackDesign | None) -> str | None:
+    if name == "passive":
+        return None
+    return design.track.name if design is not None and track_designed(name) else "paper force disturbance"
+
+
+def design_track_of(config: RideConfig, spectrum: TrackSpectrum | None, measured: MeasuredTrack | None
+                    ) -> TrackDesign | None:
+    """The :class:`~railcar.controllers.track_design.TrackDesign` of ``config.design_track`` (``None``:
+    the paper's disturbance)."""
+    if config.design_track == DESIGN_FOR_PAPER:
+        return None
+    if config.design_track == DESIGN_FOR_RIDDEN:
+        return track_design(measured if measured is not None else spectrum, config.band_wavelengths_m)
+    other_spectrum, other_measured = track_source(config.design_track)
+    return track_design(other_measured if other_measured is not None else other_spectrum, config.band_wavelengths_m)
 
 
 def _simulate(controller: Controller | None, plant: RailcarPlant, track: TrackIrregularity | MeasuredTrack,
@@ -308,6 +359,7 @@ def run_ride(vehicle: VehicleParameters, config: RideConfig | None = None, progr
     """Every controller of ``config`` at every speed (module docstring); ``progress(1)`` per step."""
     config = config or RideConfig()
     spectrum, measured = track_source(config.track)
+    design = design_track_of(config, spectrum, measured)
     ride_spectrum = spectrum
     entries: list[RideEntry] = []
     main: dict[str, tuple[Controller, RailcarPlant]] = {}
@@ -317,7 +369,7 @@ def run_ride(vehicle: VehicleParameters, config: RideConfig | None = None, progr
         track = measured or TrackIrregularity(spectrum, config.band_wavelengths_m, seed=config.seed)
         for name in config.controllers:
             try:
-                controller, plant = _design(name, vehicle, speed, config.hardware)
+                controller, plant = _design(name, vehicle, speed, config.hardware, design)
             except RailcarError as error:
                 entries.append(RideEntry(name, speed, None, error=str(error)))
                 if progress is not None:
@@ -330,7 +382,8 @@ def run_ride(vehicle: VehicleParameters, config: RideConfig | None = None, progr
                 simulation, sampled = _simulate(controller, plant, track, config)
             elif controller is not None and speed == config.speed_m_s:
                 sampled = sampled_loop(controller, config.hardware.implementation, plant).stable
-            entries.append(RideEntry(name, speed, response, simulation, sampled, controller=controller))
+            entries.append(RideEntry(name, speed, response, simulation, sampled, controller=controller,
+                                     designed_for=_designed_for(name, design)))
             if controller is not None and speed == config.speed_m_s and response.stable:
                 main[name] = (controller, plant)
             if progress is not None:
