@@ -18,6 +18,7 @@ import pytest
 
 import railcar.studies.robustness as robustness
 from railcar.cli import main
+from railcar.controllers.base import MIN_DECAY_RATE_PER_S
 from railcar.errors import ExperimentError
 from railcar.output.robustness import robustness_csv, robustness_markdown, write_robustness
 from railcar.output.tables import json_text
@@ -48,7 +49,9 @@ def reference_summary(rows: list[dict], controller: str, speed_km_h: float) -> d
     if statuses:
         out["eps_scan_status_counts"] = {s: statuses.count(s) for s in sorted(set(statuses))}
     if "sampled_spectral_radius_percentiles" in out:
-        out["fraction_sampled_stable"] = sum(r["sampled_spectral_radius"] < 1 for r in judged) / len(judged)
+        # sampled-stable means decaying at MIN_DECAY_RATE_PER_S or faster at the sweep's 1 kHz: rho <= e^(-0.1 h)
+        fast_enough = np.exp(-MIN_DECAY_RATE_PER_S * 1e-3)
+        out["fraction_sampled_stable"] = sum(r["sampled_spectral_radius"] <= fast_enough for r in judged) / len(judged)
     return out
 
 

@@ -5,19 +5,28 @@ controller has the plant's order:
 
 * exogenous inputs: the disturbance forces on the four wheelsets in units of
   :data:`DEFAULT_DISTURBANCE_RMS_N` (the paper's disturbance, about 1.5 kN rms) and the sensor
-  noise in units of its rms (:data:`DEFAULT_SENSOR_NOISE_RMS`, 1 um);
+  noise of each measured signal in units of its rms: the noise the sampled loop is judged with
+  (:func:`railcar.controllers.sampled.sensor_noise_levels` of the implementation, through
+  :func:`railcar.controllers.lqg.estimator_noise`: 1 um on a displacement, 10 urad on an angle,
+  0.1 mm/s on a velocity by default);
 * regulated outputs: the four wheelset displacements per 1 mm, the car body's lateral
   acceleration per 0.1 m/s^2 and the four forces per 10 kN (the force limit), the same scales as
   the LQG baseline's Bryson weights; the force weight rises by a factor 100 above
   :data:`DEFAULT_ROLLOFF_HZ` (``W_u(s) = (1 / 10 kN) (s / w_r + 1) / (s / (100 w_r) + 1)``), so that
   the controller rolls off well below the Nyquist frequency of a 1 kHz implementation (without
   it the optimal controller's bandwidth is hundreds of hertz and its sampled loop is unstable);
-* measurement: the sensors plus their noise.
+* measurement: the sensors plus their noise, each per its noise rms.
 
-The synthesis minimises the worst-case gain from those inputs to those outputs; the achieved
-norm ``gamma`` is returned by slycot and checked against a frequency sweep of the closed loop
-(tested). The plant is balanced and its inputs and outputs scaled to order one before the
-synthesis, and the controller mapped back to SI units.
+The synthesis minimises the worst-case gain from those inputs to those outputs. Its inputs and
+outputs are scaled to order one, its states by a diagonal similarity (:data:`STATE_SCALINGS`), and
+the controller is mapped back to SI units. slycot's gamma iteration is sensitive to that scaling:
+with a second-order actuator it returned gamma = 0.050 on the bogie sensors (plant balanced in SI
+units, 1 um on every sensor) and gamma = 0.016 on the wheelset sensors (states in engineering units
+alone) for controllers whose closed loops have norms 2.45 and 9.68. So every synthesis is checked:
+the closed loop ``F_l(P, K)`` is formed here and its norm computed (slycot ``ab13dd``); a synthesis
+whose loop is unstable or whose norm exceeds gamma is discarded and the next scaling tried, and when
+none achieves its gamma the design is a :class:`~railcar.errors.DesignError` saying what each gave.
+The test also checks the achieved norm against a frequency sweep.
 """
 
 from __future__ import annotations
@@ -29,28 +38,55 @@ import numpy as np
 
 from ..errors import DesignError
 from ..lti import Plant, StateSpaceRealization, balance_state_space
-from ..units import as_positive
+from ..units import as_positive, shown
 from .base import check_plant
 from .lqg import (
     DEFAULT_ACCELERATION_SCALE_M_S2,
     DEFAULT_DISPLACEMENT_SCALE_M,
     DEFAULT_DISTURBANCE_RMS_N,
     DEFAULT_FORCE_SCALE_N,
-    DEFAULT_SENSOR_NOISE_RMS,
+    DEFAULT_SAMPLE_TIME_S,
     REGULATED,
+    engineering_scales,
+    estimator_noise,
 )
 from .realised import RealisedController
+from .sampled import DigitalImplementation
 
-__all__ = ["DEFAULT_ROLLOFF_HZ", "HinfDesigner", "generalised_plant"]
+__all__ = ["ACHIEVED_NORM_RTOL", "DEFAULT_ROLLOFF_HZ", "STATE_SCALINGS", "HinfDesigner", "generalised_plant",
+           "state_scale"]
 
 #: Above this frequency the force weight rises (by :data:`ROLLOFF_RISE` at high frequency), Hz.
 DEFAULT_ROLLOFF_HZ = 20.0
 ROLLOFF_RISE = 100.0
+#: How far the closed loop's norm may exceed slycot's gamma: ab13dd computes it to
+#: :data:`NORM_TOLERANCE` and the closed loop is formed in floating point, so a synthesis that
+#: achieves gamma agrees with it to far better than 1e-3 (1e-6 in the tests); the failure seen was a
+#: factor of 49.
+ACHIEVED_NORM_RTOL = 1.0e-3
+NORM_TOLERANCE = 1.0e-8
+#: The diagonal similarities ``x = T x_s`` of the plant's states tried in turn (:func:`state_scale`):
+#: engineering units (:func:`railcar.controllers.lqg.engineering_scales`, about a millimetre and a
+#: kilonewton) then balanced (LAPACK ``gebal``, powers of two); engineering units alone; the SI
+#: plant balanced. The first achieved its gamma on both layouts with first- and second-order actuators.
+STATE_SCALINGS = ("engineering units, balanced", "engineering units", "balanced")
+
+
+def state_scale(plant: Plant, scaling: str = STATE_SCALINGS[0]) -> np.ndarray:
+    """The diagonal ``T`` of the similarity ``x = T x_s`` named ``scaling`` (:data:`STATE_SCALINGS`)."""
+    if scaling not in STATE_SCALINGS:
+        raise DesignError(f"unknown state scaling {scaling!r}; use one of {', '.join(STATE_SCALINGS)}")
+    units = engineering_scales(plant.state_names) if scaling.startswith("engineering") else np.ones(plant.A.shape[0])
+    if scaling == "engineering units":
+        return units
+    return units * balance_state_space(plant.A * units[None, :] / units[:, None])[3]
 
 
 @dataclass
 class HinfDesigner:
-    """Settings of the H-infinity baseline (module docstring)."""
+    """Settings of the H-infinity baseline (module docstring). ``implementation`` is the hardware
+    whose sensor noise the design weighs (``None``: the default implementation's);
+    ``sensor_noise_rms`` (``None``: the implementation's, per signal) puts one noise rms on every sensor."""
 
     name: ClassVar[str] = "hinf"
 
@@ -58,56 +94,94 @@ class HinfDesigner:
     acceleration_scale_m_s2: float = DEFAULT_ACCELERATION_SCALE_M_S2
     force_scale_n: float = DEFAULT_FORCE_SCALE_N
     disturbance_rms_n: float = DEFAULT_DISTURBANCE_RMS_N
-    sensor_noise_rms: float = DEFAULT_SENSOR_NOISE_RMS
+    sensor_noise_rms: float | None = None
     rolloff_hz: float | None = DEFAULT_ROLLOFF_HZ
+    implementation: DigitalImplementation | None = None
 
     def __post_init__(self) -> None:
         self._check_settings()
 
     def _check_settings(self) -> None:
-        """Every setting finite and positive (``rolloff_hz`` may be ``None``: no roll-off), or
+        """Every setting finite and positive (``rolloff_hz`` may be ``None``: no roll-off;
+        ``sensor_noise_rms`` may be ``None``: the implementation's), ``implementation`` a
+        :class:`~railcar.controllers.DigitalImplementation` or ``None``, or
         :class:`~railcar.errors.DesignError` naming it; checked at construction and again by
         :meth:`design` (the settings may have been changed since)."""
-        for name in ("displacement_scale_m", "acceleration_scale_m_s2", "force_scale_n", "disturbance_rms_n",
-                     "sensor_noise_rms"):
+        for name in ("displacement_scale_m", "acceleration_scale_m_s2", "force_scale_n", "disturbance_rms_n"):
             setattr(self, name, as_positive(name, getattr(self, name), "", DesignError))
+        if self.sensor_noise_rms is not None:
+            self.sensor_noise_rms = as_positive("sensor_noise_rms", self.sensor_noise_rms, "", DesignError)
         if self.rolloff_hz is not None:
             self.rolloff_hz = as_positive("rolloff_hz", self.rolloff_hz, "Hz", DesignError)
+        if self.implementation is not None and not isinstance(self.implementation, DigitalImplementation):
+            raise DesignError(f"implementation must be a DigitalImplementation or None, got "
+                              f"{shown(self.implementation)}")
+
+    def noise_levels(self, plant: Plant) -> np.ndarray:
+        """The noise rms of each measured signal the design weighs (module docstring)."""
+        return estimator_noise(plant, self.implementation, self.sensor_noise_rms, DEFAULT_SAMPLE_TIME_S)[0]
 
     def design(self, plant: Plant) -> RealisedController:
-        import control
-
         check_plant(plant)
         self._check_settings()
-        P, scale_u, scale_y = generalised_plant(plant, self)
         r, p = plant.B.shape[1], plant.C.shape[0]
-        try:
-            K, closed, gamma, _ = control.hinfsyn(P, p, r)
-        except (ValueError, ArithmeticError, np.linalg.LinAlgError) as error:
-            raise DesignError(f"the H-infinity synthesis failed: {error}") from None
+        attempts = []
+        for scaling in STATE_SCALINGS:
+            P, scale_u, scale_y = generalised_plant(plant, self, scaling)
+            try:
+                K, closed, gamma, achieved = _synthesis(P, p, r)
+            except DesignError as error:
+                attempts.append(f"{scaling}: {error}")
+                continue
+            attempts.append(f"{scaling}: gamma {gamma:.4g}, closed loop "
+                            f"{'unstable' if not np.isfinite(achieved) else 'norm ' + format(achieved, '.4g')}")
+            if achieved <= gamma * (1 + ACHIEVED_NORM_RTOL):
+                break
+        else:
+            raise DesignError(f"the H-infinity synthesis does not achieve the norm slycot reports with any "
+                              f"scaling of the states ({'; '.join(attempts)})")
         # K maps the scaled measurements y / scale_y to the scaled forces u / scale_u.
-        realization = StateSpaceRealization(np.asarray(K.A), np.asarray(K.B) / scale_y, np.asarray(K.C) * scale_u,
-                                            np.asarray(K.D) * scale_u / scale_y,
+        realization = StateSpaceRealization(np.asarray(K.A), np.asarray(K.B) / scale_y[None, :],
+                                            np.asarray(K.C) * scale_u, np.asarray(K.D) * scale_u / scale_y[None, :],
                                             "H-infinity, constant weights (python-control hinfsyn, slycot sb10ad)")
         design = {"regulated": list(REGULATED) + [f"u_{i + 1}" for i in range(r)],
                   "displacement_scale_m": self.displacement_scale_m,
                   "acceleration_scale_m_s2": self.acceleration_scale_m_s2, "force_scale_n": self.force_scale_n,
-                  "disturbance_rms_n": self.disturbance_rms_n, "sensor_noise_rms_si": self.sensor_noise_rms,
-                  "rolloff_hz": self.rolloff_hz, "gamma": float(gamma)}
+                  "disturbance_rms_n": self.disturbance_rms_n,
+                  "sensor_noise_rms_si": dict(zip(plant.output_names, map(float, scale_y), strict=True)),
+                  "rolloff_hz": self.rolloff_hz, "gamma": float(gamma), "achieved_norm": float(achieved),
+                  "state_scaling": scaling, "syntheses": attempts}
         return RealisedController(self.name, plant, realization, design,
                                   {"generalised_plant_A": np.asarray(P.A), "closed_loop_A": np.asarray(closed.A)})
 
 
-def generalised_plant(plant: Plant, settings: HinfDesigner):
-    """The weighted generalised plant on the balanced, scaled plant; returns it and the scales of the
-    forces (N per unit) and of the measurements (SI per unit)."""
+def _synthesis(P, nmeas: int, ncon: int):
+    """``control.hinfsyn`` on ``P``; returns the controller, the closed loop formed here
+    (``F_l(P, K)``), slycot's gamma and the closed loop's norm (slycot ``ab13dd``; infinite when it is
+    unstable). A failure of the synthesis itself is a :class:`~railcar.errors.DesignError`."""
+    import control
+
+    try:
+        K, _, gamma, _ = control.hinfsyn(P, nmeas, ncon)
+        closed = P.lft(K, nu=ncon, ny=nmeas)
+        stable = bool(np.max(np.linalg.eigvals(np.asarray(closed.A)).real) < 0)
+        achieved = float(control.linfnorm(closed, NORM_TOLERANCE)[0]) if stable else np.inf
+    except (ValueError, ArithmeticError, np.linalg.LinAlgError) as error:
+        raise DesignError(f"the H-infinity synthesis failed: {' '.join(str(error).split())}") from None
+    return K, closed, float(gamma), achieved
+
+
+def generalised_plant(plant: Plant, settings: HinfDesigner, scaling: str = STATE_SCALINGS[0]):
+    """The weighted generalised plant, its states scaled by ``scaling`` (:func:`state_scale`); returns
+    it, the scale of the forces (N per unit) and those of the measurements (their noise rms, SI per unit)."""
     import control
 
     names = tuple(getattr(plant, "performance_names", ()))
     r, p = plant.B.shape[1], plant.C.shape[0]
     scale_u = settings.force_scale_n
-    scale_y = settings.sensor_noise_rms
-    A, B, C, T = balance_state_space(plant.A, plant.B, plant.C)
+    scale_y = settings.noise_levels(plant)
+    T = state_scale(plant, scaling)  # x = T x_s
+    A, B, C = plant.A * T[None, :] / T[:, None], plant.B / T[:, None], plant.C * T[None, :]
     Bd = plant.B_disturbance / T[:, None]
     if set(REGULATED) <= set(names):
         rows = [names.index(name) for name in REGULATED]
@@ -137,8 +211,8 @@ def generalised_plant(plant: Plant, settings: HinfDesigner):
     D11 = np.vstack([np.hstack([Dzd * settings.disturbance_rms_n, np.zeros((Cz.shape[0], p))]),
                      np.zeros((r, m_d + p))])
     D12 = np.vstack([Dzu * scale_u, D_w])
-    C2 = np.hstack([C / scale_y, np.zeros((p, nw))])
-    D21 = np.hstack([np.zeros((p, m_d)), np.eye(p) * settings.sensor_noise_rms / scale_y])
+    C2 = np.hstack([C / scale_y[:, None], np.zeros((p, nw))])
+    D21 = np.hstack([np.zeros((p, m_d)), np.eye(p)])  # each sensor's noise, per its own rms
     D22 = np.zeros((p, r))
     P = control.ss(A_full, np.hstack([B1, B2]), np.vstack([C1, C2]), np.block([[D11, D12], [D21, D22]]))
     return P, scale_u, scale_y

@@ -7,48 +7,110 @@ acceptable, :data:`DEFAULT_DISPLACEMENT_SCALE_M` and :data:`DEFAULT_ACCELERATION
 ``u`` the forces divided by the force limit; the acceleration depends on ``u`` directly, which gives
 the cross term ``N``. The estimator takes the disturbance forces as white process noise of
 intensity ``rms^2 / (2 band)`` (their rms spread over the paper's 0.5 to 10 Hz band) and the
-sensor noise as white measurement noise of intensity ``rms^2 h`` (samples of variance ``rms^2``
-every ``h`` seconds). The controller is ``x_e_dot = (A - B K - L C) x_e + L y``, ``u = -K x_e``;
-by the separation principle its closed loop on the design plant has exactly the regulator's and the
-estimator's poles (tested).
+sensor noise as white measurement noise of intensity ``sigma_i^2 h``: samples of variance
+``sigma_i^2`` every ``h`` seconds, ``sigma_i`` the noise of measured signal ``i`` the sampled loop is
+judged with (:func:`railcar.controllers.sampled.sensor_noise_levels` of the implementation: 1 um on a
+displacement, 10 urad on an angle, 0.1 mm/s on a velocity by default) and ``h`` its sample time.
+The controller is ``x_e_dot = (A - B K - L C) x_e + L y``, ``u = -K x_e``; by the separation
+principle its closed loop on the design plant has exactly the regulator's and the estimator's poles
+(tested).
+
+Both Riccati equations are solved in engineering units (:func:`engineering_scales`: lengths and
+angles in about a millimetre and a milliradian, forces in about a kilonewton, powers of two so
+that the change of units and its undoing are exact in floating point). In SI units the plant with a
+second-order actuator spans 1e-4 to 1e7 in its state matrix and the force states' cost is 1e-10 of
+the displacements': the Hamiltonian's eigenvalue split fails ("poor scaling"), in engineering units
+it does not.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
 
 from ..disturbance_band import DISTURBANCE_BAND_HZ
+from ..dynamics.plant import SIGNAL_UNITS
 from ..errors import DesignError
-from ..lti import Plant, StateSpaceRealization, balance_state_space
-from ..units import as_positive
+from ..lti import Plant, StateSpaceRealization
+from ..units import as_positive, shown
 from .base import check_plant
 from .realised import RealisedController
+from .sampled import DigitalImplementation, sensor_noise_levels
+from .track_design import TrackDesign, design_for_track
 
-__all__ = ["LQGDesigner"]
+__all__ = ["ENGINEERING_UNITS", "LQGDesigner", "engineering_scales", "estimator_noise"]
 
 #: Bryson's scales of the regulator: a wheelset displacement of 1 mm, a car body lateral
 #: acceleration of 0.1 m/s^2 (a tenth of a comfortable ride's limit), the force limit of 10 kN.
 DEFAULT_DISPLACEMENT_SCALE_M = 1.0e-3
 DEFAULT_ACCELERATION_SCALE_M_S2 = 0.1
 DEFAULT_FORCE_SCALE_N = 10.0e3
-#: The estimator's noise: the paper's disturbance (about 1.5 kN rms per wheelset over 0.5 to
-#: 10 Hz) and the default sensors (docs/hardware.md) sampled at 1 kHz.
+#: The estimator's process noise: the paper's disturbance (about 1.5 kN rms per wheelset over 0.5 to
+#: 10 Hz); its measurement noise is the implementation's (:func:`estimator_noise`).
 DEFAULT_DISTURBANCE_RMS_N = 1.5e3
 #: The width of that band, Hz (:mod:`railcar.disturbance_band`): the white noise's intensity spreads over it.
 DISTURBANCE_BANDWIDTH_HZ = DISTURBANCE_BAND_HZ[1] - DISTURBANCE_BAND_HZ[0]
-DEFAULT_SENSOR_NOISE_RMS = 1.0e-6
+#: The interval of the sensor noise's samples without an implementation (the default one's), s.
 DEFAULT_SAMPLE_TIME_S = 1.0e-3
 #: Performance outputs the regulator weighs, with their scale.
 REGULATED = ("y_1", "y_2", "y_3", "y_4", "car_lateral_acceleration")
+#: SI value of the engineering unit a signal of each SI unit is counted in for the Riccati equations
+#: and the H-infinity synthesis: 2^-10 (about a millimetre, a milliradian, per second alike) and 2^10
+#: (about a kilonewton). Powers of two: scaling and unscaling change no bit of a mantissa.
+ENGINEERING_UNITS = {"m": 2.0**-10, "rad": 2.0**-10, "m/s": 2.0**-10, "rad/s": 2.0**-10,
+                     "N": 2.0**10, "N/s": 2.0**10}
+
+
+def engineering_scales(names: Sequence[str]) -> np.ndarray:
+    """The SI value of one engineering unit (:data:`ENGINEERING_UNITS`) of each named signal, by its
+    SI unit (:data:`railcar.dynamics.SIGNAL_UNITS`); 1 for a signal of no known unit (a textbook
+    plant's ``x_1``), which is left as it is."""
+    return np.array([ENGINEERING_UNITS.get(SIGNAL_UNITS.get(name, ""), 1.0) for name in names], dtype=float)
+
+
+def estimator_noise(plant: Plant, implementation: DigitalImplementation | None, sensor_noise_rms: float | None,
+                    sample_time_s: float) -> tuple[np.ndarray, float]:
+    """The noise rms of each measured signal an estimator is designed for, and the interval of its
+    samples (s): those of ``implementation`` (:func:`~railcar.controllers.sampled.sensor_noise_levels`,
+    the noise its sampled loop is judged with, and its sample time), or without one those of the
+    default implementation at ``sample_time_s``; ``sensor_noise_rms`` (not ``None``) on every sensor
+    instead. :class:`~railcar.errors.DesignError` when a sensor has no noise (an estimator would trust
+    it infinitely) or ``sample_time_s`` contradicts the implementation's."""
+    if implementation is None:
+        implementation = DigitalImplementation(sample_rate_hz=1.0 / sample_time_s)
+    elif sample_time_s != DEFAULT_SAMPLE_TIME_S and sample_time_s != implementation.sample_time:
+        raise DesignError(f"sample_time_s {sample_time_s:g} s contradicts the implementation's sample time "
+                          f"{implementation.sample_time:g} s; give one of them")
+    if sensor_noise_rms is not None:
+        levels = np.full(len(plant.output_names), float(sensor_noise_rms))
+    else:
+        levels = sensor_noise_levels(plant, implementation)
+    silent = [name for name, level in zip(plant.output_names, levels, strict=True) if not level > 0]
+    if silent:
+        raise DesignError(f"the estimator needs sensor noise, and the implementation gives none on {', '.join(silent)}"
+                          f"; give the designer's sensor_noise_rms")
+    return np.asarray(levels, dtype=float), implementation.sample_time
+
+
+def _relative_residual(terms: tuple[np.ndarray, np.ndarray, np.ndarray], scale: np.ndarray) -> float:
+    """``||M + M' - G + H|| / (2 ||M|| + ||G|| + ||H||)`` of a Riccati equation's terms ``(M, G, H)``
+    after the congruence ``X -> diag(scale) X diag(scale)`` (engineering units)."""
+    M, G, H = (term * np.outer(scale, scale) for term in terms)
+    residual = M + M.T - G + H
+    total = 2 * np.linalg.norm(M) + np.linalg.norm(G) + np.linalg.norm(H)
+    return float(np.linalg.norm(residual) / max(total, 1e-300))
 
 
 @dataclass
 class LQGDesigner:
     """Settings of the LQG baseline (module docstring); ``aggressiveness`` multiplies the force scale
-    (10: forces a hundred times as cheap in the cost)."""
+    (10: forces a hundred times as cheap in the cost). ``implementation`` is the hardware the
+    estimator is designed for (its sensor noise per signal and its sample time; ``None``: the default
+    implementation's noise sampled every ``sample_time_s``, which is otherwise the implementation's);
+    ``sensor_noise_rms`` (``None``: the implementation's, per signal) puts one noise rms on every sensor."""
 
     name: ClassVar[str] = "lqg"
 
@@ -57,18 +119,28 @@ class LQGDesigner:
     force_scale_n: float = DEFAULT_FORCE_SCALE_N
     aggressiveness: float = 1.0
     disturbance_rms_n: float = DEFAULT_DISTURBANCE_RMS_N
-    sensor_noise_rms: float = DEFAULT_SENSOR_NOISE_RMS
+    sensor_noise_rms: float | None = None
     sample_time_s: float = DEFAULT_SAMPLE_TIME_S
+    implementation: DigitalImplementation | None = None
+    #: a design for the track instead (:mod:`railcar.controllers.track_design`): H2 on the car on that
+    #: track, for the implementation's noise, delay and force limit; the weights above then do not apply
+    design_track: TrackDesign | None = None
 
     def __post_init__(self) -> None:
         self._check_settings()
 
     def _check_settings(self) -> None:
-        """Every setting finite and positive, or :class:`~railcar.errors.DesignError` naming it;
-        checked at construction and again by :meth:`design`."""
+        """Every setting finite and positive (``sensor_noise_rms`` may be ``None``), ``implementation``
+        a :class:`~railcar.controllers.DigitalImplementation` or ``None``, or
+        :class:`~railcar.errors.DesignError` naming it; checked at construction and again by :meth:`design`."""
         for name in ("displacement_scale_m", "acceleration_scale_m_s2", "force_scale_n", "aggressiveness",
-                     "disturbance_rms_n", "sensor_noise_rms", "sample_time_s"):
+                     "disturbance_rms_n", "sample_time_s"):
             setattr(self, name, as_positive(name, getattr(self, name), "", DesignError))
+        if self.sensor_noise_rms is not None:
+            self.sensor_noise_rms = as_positive("sensor_noise_rms", self.sensor_noise_rms, "", DesignError)
+        if self.implementation is not None and not isinstance(self.implementation, DigitalImplementation):
+            raise DesignError(f"implementation must be a DigitalImplementation or None, got "
+                              f"{shown(self.implementation)}")
 
     def _weights(self, plant: Plant) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         names = tuple(getattr(plant, "performance_names", ()))
@@ -84,39 +156,70 @@ class LQGDesigner:
         R_u = np.eye(plant.B.shape[1]) / (self.aggressiveness * self.force_scale_n) ** 2
         return Cz.T @ Cz, Dz.T @ Dz + R_u, Cz.T @ Dz
 
+    def _design_for_track(self, plant: Plant) -> RealisedController:
+        """:func:`~railcar.controllers.track_design.design_for_track` on this designer's hardware: the
+        sensor noise it estimates with, the computation delay plus half a sample of hold as the input
+        delay, the force limit for the budget."""
+        if not isinstance(self.design_track, TrackDesign):
+            raise DesignError(f"design_track must be a TrackDesign (railcar.studies.track_design) or None, got "
+                              f"{shown(self.design_track)}")
+        implementation = self.implementation or DigitalImplementation()
+        noise_rms, interval_s = estimator_noise(plant, self.implementation, self.sensor_noise_rms, self.sample_time_s)
+        input_delay_s = (implementation.delay_samples + 0.5) * implementation.sample_time
+        return design_for_track(plant, self.design_track, noise_rms, interval_s, input_delay_s,
+                                implementation.force_limit_n, self.name)
+
     def design(self, plant: Plant) -> RealisedController:
         import control
 
         check_plant(plant)
         self._check_settings()
+        if self.design_track is not None:
+            return self._design_for_track(plant)
         A, B, C, Bd = plant.A, plant.B, plant.C, plant.B_disturbance
         Q, R, N = self._weights(plant)
-        # Both Riccati equations are solved on the balanced system x = T x_b (their Hamiltonian
-        # eigenvalue split fails on the SI-scaled 34-state model) and mapped back: K = K_b T^-1, L = T L_b.
-        A_b, B_b, C_b, scale = balance_state_space(A, B, C)
-        Bd_b = Bd / scale[:, None]
+        noise_rms, noise_interval_s = estimator_noise(plant, self.implementation, self.sensor_noise_rms,
+                                                      self.sample_time_s)
+        W = np.eye(Bd.shape[1]) * self.disturbance_rms_n**2 / (2 * DISTURBANCE_BANDWIDTH_HZ)
+        covariance = np.diag(noise_rms**2)  # of one sample of the sensor noise
+        V = covariance * noise_interval_s
+        # Both Riccati equations are solved in engineering units, x = S x_s, u = S_u u_s, y = S_y y_s,
+        # d = S_d d_s (module docstring), and mapped back: K = S_u K_s S^-1, L = S L_s S_y^-1, P = S^-1 P_s S^-1.
+        S = engineering_scales(plant.state_names)
+        S_u = engineering_scales(plant.input_names)
+        S_y = engineering_scales(plant.output_names)
+        S_d = engineering_scales(getattr(plant, "disturbance_names", ("",) * Bd.shape[1]))
+        A_s = A * S[None, :] / S[:, None]
+        B_s, C_s, Bd_s = B * S_u[None, :] / S[:, None], C * S[None, :] / S_y[:, None], Bd * S_d[None, :] / S[:, None]
         try:
-            K_b, P_b, regulator_poles = control.lqr(A_b, B_b, Q * np.outer(scale, scale), R, N * scale[:, None])
-            W = np.eye(Bd.shape[1]) * self.disturbance_rms_n**2 / (2 * DISTURBANCE_BANDWIDTH_HZ)
-            V = np.eye(C.shape[0]) * self.sensor_noise_rms**2 * self.sample_time_s
-            L_b, _, estimator_poles = control.lqe(A_b, Bd_b, C_b, W, V)
+            K_s, P_s, regulator_poles = control.lqr(A_s, B_s, Q * np.outer(S, S), R * np.outer(S_u, S_u),
+                                                    N * np.outer(S, S_u))
+            L_s, E_s, estimator_poles = control.lqe(A_s, Bd_s, C_s, W / np.outer(S_d, S_d), V / np.outer(S_y, S_y))
         except (ValueError, np.linalg.LinAlgError, ArithmeticError, UserWarning) as error:
             # python-control raises slycot's "may be inaccurate" result warnings as errors
             raise DesignError(f"the LQG design failed: {' '.join(str(error).split())}") from None
-        K = np.asarray(K_b) / scale[None, :]
-        L = np.asarray(L_b) * scale[:, None]
-        P = np.asarray(P_b) / np.outer(scale, scale)
+        K = np.asarray(K_s) * S_u[:, None] / S[None, :]
+        L = np.asarray(L_s) * S[:, None] / S_y[None, :]
+        P = np.asarray(P_s) / np.outer(S, S)
+        E = np.asarray(E_s) * np.outer(S, S)  # the estimation error's covariance
         realization = StateSpaceRealization(A - B @ K - L @ C, L, -K, np.zeros((B.shape[1], C.shape[0])),
                                             "LQG: Kalman filter and LQR state feedback (python-control lqe, lqr)")
-        residual = A.T @ P + P @ A - (P @ B + N) @ np.linalg.solve(R, B.T @ P + N.T) + Q
+        # The residuals of both Riccati equations in engineering units (in SI the entries of a
+        # second-order actuator's states outweigh the others by 1e12), relative to their terms.
+        regulator_terms = (A.T @ P, (P @ B + N) @ np.linalg.solve(R, B.T @ P + N.T), Q)
+        estimator_terms = (A @ E, E @ C.T @ np.linalg.solve(V, C @ E), Bd @ W @ Bd.T)
         design = {"regulated": list(REGULATED), "displacement_scale_m": self.displacement_scale_m,
                   "acceleration_scale_m_s2": self.acceleration_scale_m_s2,
                   "force_scale_n": self.force_scale_n * self.aggressiveness,
-                  "disturbance_rms_n": self.disturbance_rms_n, "sensor_noise_rms_si": self.sensor_noise_rms,
-                  "riccati_relative_residual": float(np.linalg.norm(residual) / max(np.linalg.norm(Q), 1e-300)),
+                  "disturbance_rms_n": self.disturbance_rms_n,
+                  "sensor_noise_rms_si": dict(zip(plant.output_names, map(float, noise_rms), strict=True)),
+                  "noise_sample_time_s": noise_interval_s,
+                  "riccati_relative_residual": _relative_residual(regulator_terms, S),
+                  "estimator_riccati_relative_residual": _relative_residual(estimator_terms, 1.0 / S),
                   "regulator_max_real_pole_per_s": float(np.max(np.real(regulator_poles))),
                   "estimator_max_real_pole_per_s": float(np.max(np.real(estimator_poles)))}
         return RealisedController(self.name, plant, realization, design,
-                                  {"K": K, "L": L, "P": np.asarray(P), "Q": Q, "R": R, "N": N,
+                                  {"K": K, "L": L, "P": P, "Q": Q, "R": R, "N": N, "W": W, "V": V,
+                                   "measurement_noise_covariance": covariance, "estimation_error_covariance": E,
                                    "regulator_poles": np.asarray(regulator_poles),
                                    "estimator_poles": np.asarray(estimator_poles)})

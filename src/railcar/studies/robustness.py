@@ -544,39 +544,87 @@ def _abscissa(controller: Controller | None, name: str, vehicle: VehicleParamete
 
 def closed_loop_critical_speed(name: str, vehicle: VehicleParameters, hardware: Hardware,
                                controller: Controller | None = None, scheduled: bool = False) -> dict[str, Any]:
-    """The lowest speed at which the closed loop loses stability (km/h; ``None``: stable up to
-    :data:`CRITICAL_SEARCH_M_S`), for ``controller`` kept fixed or, ``scheduled``, designed again at
-    every speed of the search."""
+    """The lowest speed at which the closed loop loses stability, for ``controller`` kept fixed or,
+    ``scheduled``, designed again at every speed of the search: a grid of
+    :data:`CRITICAL_GRID_STEP_M_S` over :data:`CRITICAL_SEARCH_M_S`, then Brent's method (fixed) or a
+    bisection on the sign (scheduled, :func:`_bisect`) between the last stable and the first unstable
+    speed.
+
+    A scheduled design that fails at a speed (:class:`~railcar.errors.DesignError`) says nothing about
+    stability: the speed and the error are recorded and the search goes on (the grid with its next
+    speed, the bisection with a neighbouring one). The entry holds ``critical_speed_km_h`` (``None``
+    when there is none) and ``critical_bracket_km_h`` (the stable and the unstable speed it lies
+    between), or why there is none: ``unstable_at_km_h`` (the lowest speed judged is unstable),
+    ``stable_up_to_km_h`` (stable at every speed judged, up to this one) or ``design_fails_at_km_h``
+    (no speed of the grid could be designed); and ``design_failures``, each ``{"speed_km_h", "error"}``
+    in the order met, apart from the critical speed."""
     low, high = CRITICAL_SEARCH_M_S
+    failures: list[dict[str, Any]] = []
 
     def abscissa(speed: float) -> float:
         design = design_controller(name, vehicle, speed, hardware) if scheduled else controller
         return _abscissa(design, name, vehicle, speed, hardware)
 
-    grid = np.linspace(low, high, int(np.ceil((high - low) / CRITICAL_GRID_STEP_M_S)) + 1)
-    previous_speed, previous = grid[0], abscissa(grid[0])
-    if previous >= 0:
-        return {"critical_speed_km_h": None, "unstable_at_km_h": m_s_to_kmh(float(grid[0])), "scheduled": scheduled}
-    for speed in grid[1:]:
+    def judged(speed: float) -> float | None:
+        """The loop's largest real part at ``speed``, ``None`` (recorded) where the design fails."""
         try:
-            value = abscissa(speed)
+            return abscissa(speed)
         except DesignError as error:
-            return {"critical_speed_km_h": None, "design_fails_at_km_h": m_s_to_kmh(float(speed)),
-                    "error": str(error), "scheduled": scheduled}
+            if not scheduled:
+                raise
+            failures.append({"speed_km_h": m_s_to_kmh(float(speed)), "error": " ".join(str(error).split())})
+            return None
+
+    grid = np.linspace(low, high, int(np.ceil((high - low) / CRITICAL_GRID_STEP_M_S)) + 1)
+    entry: dict[str, Any] = {"critical_speed_km_h": None, "scheduled": scheduled}
+    stable_speed = None  # the highest speed judged stable so far
+    for speed in grid:
+        value = judged(float(speed))
+        if value is None:
+            continue
         if value >= 0:
-            crossing = scipy.optimize.brentq(abscissa, previous_speed, speed, xtol=1e-3) if not scheduled else \
-                _bisect(abscissa, previous_speed, speed)
-            return {"critical_speed_km_h": m_s_to_kmh(float(crossing)), "scheduled": scheduled}
-        previous_speed, previous = speed, value
-    return {"critical_speed_km_h": None, "stable_up_to_km_h": m_s_to_kmh(float(grid[-1])), "scheduled": scheduled}
+            if stable_speed is None:
+                entry["unstable_at_km_h"] = m_s_to_kmh(float(speed))
+            elif scheduled:
+                crossing, bracket = _bisect(judged, stable_speed, float(speed))
+                entry["critical_speed_km_h"] = m_s_to_kmh(crossing)
+                entry["critical_bracket_km_h"] = [m_s_to_kmh(bracket[0]), m_s_to_kmh(bracket[1])]
+            else:
+                crossing = scipy.optimize.brentq(abscissa, stable_speed, speed, xtol=1e-3)
+                entry["critical_speed_km_h"] = m_s_to_kmh(float(crossing))
+                entry["critical_bracket_km_h"] = [m_s_to_kmh(stable_speed), m_s_to_kmh(float(speed))]
+            break
+        stable_speed = float(speed)
+    else:
+        if stable_speed is not None:
+            entry["stable_up_to_km_h"] = m_s_to_kmh(stable_speed)
+        else:
+            entry["design_fails_at_km_h"] = m_s_to_kmh(float(grid[0]))
+    entry["design_failures"] = failures
+    return entry
 
 
-def _bisect(function: Callable[[float], float], low: float, high: float, tolerance: float = 0.05) -> float:
-    """Bisection on the sign (a scheduled design's abscissa is not continuous in speed), to 0.05 m/s."""
+#: Speeds a bisection tries when its design fails at the midpoint, in eighths of its bracket from the midpoint.
+BISECTION_RETRY_EIGHTHS = (1, -1, 2, -2, 3, -3)
+
+
+def _bisect(function: Callable[[float], float | None], low: float, high: float, tolerance: float = 0.05
+            ) -> tuple[float, tuple[float, float]]:
+    """Bisection on the sign between a stable ``low`` and an unstable ``high`` (a scheduled design's
+    abscissa is not continuous in speed), to ``tolerance`` m/s; returns the crossing and its bracket.
+    ``function`` gives ``None`` where the design fails: the bisection then tries the speeds
+    :data:`BISECTION_RETRY_EIGHTHS` of the bracket from the midpoint, and when every one fails it stops
+    with the bracket it has."""
     while high - low > tolerance:
         middle = 0.5 * (low + high)
-        low, high = (middle, high) if function(middle) < 0 else (low, middle)
-    return 0.5 * (low + high)
+        for speed in [middle] + [middle + k * (high - low) / 8 for k in BISECTION_RETRY_EIGHTHS]:
+            value = function(speed)
+            if value is not None:
+                break
+        else:
+            break  # no speed tried in the bracket could be designed: it is as narrow as it gets
+        low, high = (speed, high) if value < 0 else (low, speed)
+    return 0.5 * (low + high), (low, high)
 
 
 def stability_map(name: str, controller: Controller | None, nominal: VehicleParameters, hardware: Hardware,
@@ -621,9 +669,12 @@ def _worst_case(name: str, controller: Controller | None, model: UncertaintyMode
 # --------------------------------------------------------------------------- the summaries
 class _Tally:
     """One controller at one speed, as the rows pass by sample: counts, the worst row, and the
-    figures whose percentiles are reported (8 bytes each)."""
+    figures whose percentiles are reported (8 bytes each). A row's sampled loop is stable when its
+    spectral radius is at most ``stable_radius``: its slowest mode decays at the required rate
+    (``exp(-MIN_DECAY_RATE_PER_S h)``, :class:`RowTally`) or faster."""
 
-    def __init__(self, first_speed: bool) -> None:
+    def __init__(self, first_speed: bool, stable_radius: float = 1.0) -> None:
+        self.stable_radius = stable_radius
         self.rows = self.judged = self.stable = self.sampled_stable = 0
         self.worst: float | None = None
         self.worst_sample: int | None = None
@@ -647,7 +698,8 @@ class _Tally:
                 values.append(row[key])
         if row.get("eps_scan_status") is not None:
             self.statuses[row["eps_scan_status"]] = self.statuses.get(row["eps_scan_status"], 0) + 1
-        if row.get(SAMPLED_RADIUS.key) is not None and row[SAMPLED_RADIUS.key] < 1:
+        radius = row.get(SAMPLED_RADIUS.key)
+        if radius is not None and radius < 1 and radius <= self.stable_radius:
             self.sampled_stable += 1
         if self.abscissae is not None and self.samples is not None:
             self.abscissae.append(value)
@@ -678,8 +730,12 @@ class RowTally:
     columns; the failed samples and their errors."""
 
     def __init__(self, config: RobustnessConfig, rows: Iterator[dict[str, Any]]) -> None:
+        from ..controllers.base import MIN_DECAY_RATE_PER_S
+
         first = m_s_to_kmh(config.speeds_m_s[0])
-        self.tallies = {(name, m_s_to_kmh(speed)): _Tally(m_s_to_kmh(speed) == first)
+        # A sampled loop is stable when it decays at MIN_DECAY_RATE_PER_S or faster: -ln(rho) / h >= that rate.
+        stable_radius = float(np.exp(-MIN_DECAY_RATE_PER_S * config.hardware.implementation.sample_time))
+        self.tallies = {(name, m_s_to_kmh(speed)): _Tally(m_s_to_kmh(speed) == first, stable_radius)
                         for speed in config.speeds_m_s for name in config.controllers}
         columns: dict[str, None] = {}
         self.failed: dict[int, str] = {}
