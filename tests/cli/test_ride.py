@@ -100,7 +100,14 @@ def test_ride_json_equals_an_independent_computation(ride_json, default_vehicle)
         assert entries["passive"][key] == pytest.approx(value, rel=2e-3), key
     assert entries["passive"]["control_force_rms_n"] == 0.0
     actuated = DEFAULT_HARDWARE.plant(build_plant(default_vehicle, SPEED, "wheelset"))
-    lqg = independent_ride(default_vehicle, LQGDesigner().design(actuated), actuated)
+    # ride designs LQG for the track it rides by default (--design-track ridden)
+    from railcar.excitation.track import track_spectrum
+    from railcar.studies.designs import track_design
+
+    designer = LQGDesigner(implementation=DEFAULT_HARDWARE.implementation,
+                           design_track=track_design(track_spectrum("erri-low")))
+    assert entries["lqg@wheelset"]["designed_for"] == "erri-low (design)"
+    lqg = independent_ride(default_vehicle, designer.design(actuated), actuated)
     for key, value in lqg.items():
         assert entries["lqg@wheelset"][key] == pytest.approx(value, rel=2e-3), key
     for entry in entries.values():  # the flange probability is that of a Gaussian of the rms shown

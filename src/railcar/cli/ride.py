@@ -51,6 +51,10 @@ def _band(text: str) -> tuple[float, float]:
 @click.command()
 @click.option("--track", default=None, metavar="NAME|FILE",
               help=f"the track: {track_names_text()}  [default: {DEFAULTS.track}]")
+@click.option("--design-track", default=None, metavar="NAME|FILE",
+              help="what the designs that can be designed for a track (lqg) are designed for: ridden (the track "
+                   "ridden), paper (the paper's force disturbance, as the others are), or another track "
+                   f"({track_names_text()})  [default: {DEFAULTS.design_track}]")
 @click.option("--speed", type=float, default=None, help=f"speed [km/h]  [default: {kmh(DEFAULTS.speed_m_s)}]")
 @click.option("--speeds", default=None, metavar="A:B:STEP",
               help="also ride at these speeds [km/h] (comfort against speed; stationary ride only)")
@@ -75,7 +79,8 @@ def _band(text: str) -> tuple[float, float]:
 @hardware_options
 @params_option
 @json_option
-def ride(track: str | None, speed: float | None, speeds: str | None, controllers: str | None, sensors: str | None,
+def ride(track: str | None, design_track: str | None, speed: float | None, speeds: str | None,
+         controllers: str | None, sensors: str | None,
          band: str | None,
          clearance_mm: float | None, equal_force_kn: float | None, duration: float | None, no_simulation: bool,
          seed: int | None, out_dir: str | None, vehicle_source: str | None, as_json: bool, **hardware: object) -> None:
@@ -87,6 +92,7 @@ def ride(track: str | None, speed: float | None, speeds: str | None, controllers
     main = DEFAULTS.speed_m_s if speed is None else km_h_to_m_s(speed)
     settings = {
         "track": track,
+        "design_track": design_track,
         "speeds_m_s": speed_list(main, speeds),
         "controllers": cases_from_options(controllers, sensors, DEFAULTS.controllers),
         "band_wavelengths_m": None if band is None else _band(band),

@@ -62,7 +62,7 @@ def _table(entries: list[dict], with_simulation: bool) -> list[str]:
                 continue
             lines.append(f"| {e['controller']} | {designed_for} | {cell(s['wz_lateral'])} | {cell(s['n_mv'])} "
                          f"| {cell(s['car_lateral_acc_rms_m_s2'])} | {cell(s['car_lateral_acc_weighted_rms_m_s2'])} "
-                         f"| {cell(s.get('wd_improvement_db'))} "
+                         f"| {cell(e.get('simulated_wd_improvement_db'))} "
                          f"| {cell(s['wheelset_track_relative_rms_m'], 1e3)} | {cell(s['flange_contact_fraction'])} "
                          f"| {cell(s['control_force_rms_n'], 1e-3)} | {cell(s.get('force_limit_fraction'))} |")
     return lines

@@ -196,9 +196,8 @@ def _with_improvement(entries: list[dict[str, Any]]) -> list[dict[str, Any]]:
     reference = passive.get("car_lateral_acc_weighted_rms_m_s2") if isinstance(passive, dict) else None
     for entry in entries:
         simulation = entry.get("simulation")
-        if isinstance(simulation, dict) and reference and simulation.get("car_lateral_acc_weighted_rms_m_s2"):
-            simulation["wd_improvement_db"] = float(20 * np.log10(
-                reference / simulation["car_lateral_acc_weighted_rms_m_s2"]))
+        value = simulation.get("car_lateral_acc_weighted_rms_m_s2") if isinstance(simulation, dict) else None
+        entry["simulated_wd_improvement_db"] = float(20 * np.log10(reference / value)) if reference and value else None
     return entries
 
 
