@@ -214,7 +214,8 @@ def test_a_stretch_shorter_than_the_band_is_refused_by_name():
         track.periodogram((3.0, 150.0))
 
 
-@pytest.mark.parametrize("name,limit_db", [("erri-low", 0.3), ("fra-6", 1.0), ("china", 1.3)])
+@pytest.mark.parametrize("name,limit_db", [("erri-low", 0.3), ("fra-6", 1.0),
+                                            pytest.param("china", 1.3, marks=pytest.mark.slow)])
 def test_the_design_filter_has_no_zero_at_the_origin_and_the_spectrum_in_the_band(name, limit_db):
     spectrum = track_spectrum(name)
     full, design = shaping_filter(spectrum), shaping_filter(spectrum, low_edge=False)

@@ -88,22 +88,23 @@ class FrequencyWeighting:
         return np.abs(self.response(frequency_hz))
 
     def realization(self, band_limits: bool = True) -> StateSpaceRealization:
-        """A state-space realisation of ``H(s)`` (s in rad/s; python-control's controllable form of
+        """A state-space realisation of ``H(s)`` (s in rad/s; scipy's controllable canonical form of
         the product of the factors). ``band_limits=False`` leaves out the high- and low-pass band
         limits: what a design that weighs the floor acceleration needs (the high-pass's zeros at the
         origin would give its regulator a pole there; the 100 Hz low-pass is beyond any actuator)."""
-        import control
+        import scipy.signal
 
         w1, w2, w3, w4 = (2 * np.pi * f for f in (self.f1, self.f2, self.f3, self.f4))
-        s = control.tf("s")
-        H = self.K * (w4**2 / w3) * (s + w3) / (s**2 + w4 / self.Q4 * s + w4**2)
+        numerator, denominator = self.K * (w4**2 / w3) * np.array([1.0, w3]), np.array([1.0, w4 / self.Q4, w4**2])
         if np.isfinite(self.f5) and np.isfinite(self.f6):
             w5, w6 = 2 * np.pi * self.f5, 2 * np.pi * self.f6
-            H = H * (s**2 + w5 / self.Q5 * s + w5**2) / (s**2 + w6 / self.Q6 * s + w6**2)
+            numerator = np.polymul(numerator, [1.0, w5 / self.Q5, w5**2])
+            denominator = np.polymul(denominator, [1.0, w6 / self.Q6, w6**2])
         if band_limits:
-            H = H * s**2 / (s**2 + w1 / self.Q1 * s + w1**2) * w2**2 / (s**2 + w2 / self.Q2 * s + w2**2)
-        system = control.ss(H)
-        return StateSpaceRealization(*(np.asarray(m, dtype=float) for m in (system.A, system.B, system.C, system.D)),
+            numerator = np.polymul(numerator, [w2**2, 0.0, 0.0])
+            denominator = np.polymul(np.polymul(denominator, [1.0, w1 / self.Q1, w1**2]), [1.0, w2 / self.Q2, w2**2])
+        A, B, C, D = scipy.signal.tf2ss(numerator, denominator)
+        return StateSpaceRealization(A, B, C, D,
                                      f"ISO 2631-1 {self.name}{'' if band_limits else ' without its band limits'}")
 
 
