@@ -110,3 +110,18 @@ def test_a_ride_beyond_the_linear_range_says_so(default_vehicle):
     smooth = run_ride(default_vehicle, RideConfig(track="erri-low", speeds_m_s=(160 / 3.6,), controllers=("passive",),
                                                   simulate=False))
     assert smooth.model_range_warnings == ()
+
+
+def test_a_track_no_rational_filter_fits_is_refused_for_a_track_design_by_name(default_vehicle, tmp_path):
+    """A stretch of a few lines has empty periodogram bins: no shaping filter has its spectrum, so a
+    design for it (LQG, ``design_track`` ridden by default) is refused with the way out, and the
+    passive car alone rides it without asking for one."""
+    x = np.arange(0.0, 2000.0, 0.25)
+    path = tmp_path / "lines.csv"
+    path.write_text("position_m,alignment_m\n" + "\n".join(f"{p:.2f},{1e-4 * np.sin(2 * np.pi * p / 40.0):.9e}"
+                                                          for p in x))
+    with pytest.raises(ExperimentError, match=r"cannot design for the track .*--design-track paper"):
+        run_ride(default_vehicle, RideConfig(track=str(path), speeds_m_s=(250 / 3.6,),
+                                             controllers=("passive", "lqg@wheelset"), simulate=False))
+    assert run_ride(default_vehicle, RideConfig(track=str(path), speeds_m_s=(250 / 3.6,), controllers=("passive",),
+                                                simulate=False)).entries

@@ -35,7 +35,7 @@ from ..controllers import (
 from ..controllers.track_design import TrackDesign
 from ..dynamics import FLOOR_ACCELERATIONS, PAPER_SPEED_M_S, wheelset_delays
 from ..dynamics.plant import RELATIVE_DISPLACEMENTS, RailcarPlant
-from ..errors import DigitalImplementationError, ExperimentError, ModelRangeWarning, RailcarError
+from ..errors import DigitalImplementationError, DisturbanceError, ExperimentError, ModelRangeWarning, RailcarError
 from ..evaluation import DEFAULT_HARDWARE, Hardware
 from ..evaluation.comfort import mean_comfort_lateral, sperling_rms, sperling_wz, weight_signal
 from ..evaluation.metrics import rms
@@ -274,9 +274,16 @@ def design_track_of(config: RideConfig, spectrum: TrackSpectrum | None, measured
     if config.design_track == DESIGN_FOR_PAPER:
         return None
     if config.design_track == DESIGN_FOR_RIDDEN:
-        return track_design(measured if measured is not None else spectrum, config.band_wavelengths_m)
-    other_spectrum, other_measured = track_source(config.design_track)
-    return track_design(other_measured if other_measured is not None else other_spectrum, config.band_wavelengths_m)
+        name, source = config.track, measured if measured is not None else spectrum
+    else:
+        name = config.design_track
+        other_spectrum, other_measured = track_source(name)
+        source = other_measured if other_measured is not None else other_spectrum
+    try:
+        return track_design(source, config.band_wavelengths_m)
+    except DisturbanceError as error:
+        raise ExperimentError(f"cannot design for the track {name!r} ({error}); give --design-track paper, or a "
+                              f"spectrum to design for") from None
 
 
 def _simulate(controller: Controller | None, plant: RailcarPlant, track: TrackIrregularity | MeasuredTrack,
@@ -358,7 +365,8 @@ def run_ride(vehicle: VehicleParameters, config: RideConfig | None = None, progr
     """Every controller of ``config`` at every speed (module docstring); ``progress(1)`` per step."""
     config = config or RideConfig()
     spectrum, measured = track_source(config.track)
-    design = design_track_of(config, spectrum, measured)
+    wanted = any(track_designed(name) for name in config.controllers if name != "passive")
+    design = design_track_of(config, spectrum, measured) if wanted else None
     ride_spectrum = spectrum
     entries: list[RideEntry] = []
     main: dict[str, tuple[Controller, RailcarPlant]] = {}
