@@ -102,9 +102,11 @@ def test_the_structured_solutions_are_those_of_the_whole_equations(plant):
         forcing = np.hstack([g.B_w, gain * (noise * np.sqrt(h))[None, :]])
         return tuple(np.trace(stability_and_covariance(g.A - gain @ g.C_y, forcing, C)[1]) for C in (g.C_y, g.C_z))
 
+    # "no worse" to the accuracy of the covariances themselves (a Lyapunov solution on 80 states: the
+    # same loop computed on two machines' BLAS differs by about 1e-7 relative)
     mine, plain = error_covariance(L), error_covariance(L_full)
     for structured, whole in zip(mine, plain, strict=True):
-        assert structured <= whole * (1 + 1e-9)
+        assert structured <= whole * (1 + 1e-6)
         assert structured == pytest.approx(whole, rel=1e-6)
     np.testing.assert_allclose(L, L_full, rtol=1e-3, atol=1e-6 * np.max(np.abs(L_full)))
 
