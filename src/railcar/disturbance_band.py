@@ -10,9 +10,12 @@ imports nothing.
 
 from __future__ import annotations
 
-__all__ = ["DISTURBANCE_BAND_HZ", "DISTURBANCE_FILTER_ORDER"]
+__all__ = ["DISTURBANCE_BANDWIDTH_HZ", "DISTURBANCE_BAND_HZ", "DISTURBANCE_FILTER_ORDER"]
 
 #: The band of the paper's random disturbance on the front wheelset, Hz (low, high).
 DISTURBANCE_BAND_HZ: tuple[float, float] = (0.5, 10.0)
+#: Its width, Hz: a white noise standing for a force of a given rms over the band spreads its
+#: intensity over this (the estimators' process noise).
+DISTURBANCE_BANDWIDTH_HZ = DISTURBANCE_BAND_HZ[1] - DISTURBANCE_BAND_HZ[0]
 #: The order of its Butterworth band-pass prototype (the band-pass has twice the order).
 DISTURBANCE_FILTER_ORDER = 2

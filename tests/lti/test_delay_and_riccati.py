@@ -9,6 +9,7 @@ import scipy.linalg
 from railcar.errors import AnalysisError, SimulationError
 from railcar.lti.delay import DELAY_PHASE_TOLERANCE_RAD, delay_phase_error, delay_sections, pade_delay
 from railcar.lti.riccati import RICCATI_RESIDUAL_RTOL, riccati_residual, stabilising_riccati
+from railcar.lti.statespace import StateSpaceRealization, series
 
 
 def test_one_section_is_the_textbook_2_2_pade_approximant():
@@ -78,3 +79,16 @@ def test_an_unstable_mode_the_input_cannot_reach_is_refused():
     B = np.array([[0.0], [1.0]])
     with pytest.raises(AnalysisError, match="no stabilising solution"):
         stabilising_riccati(A, B, np.eye(2), np.eye(1), what="test equation")
+
+
+def test_a_series_connection_is_the_product_of_the_responses():
+    rng = np.random.default_rng(3)
+    first = StateSpaceRealization(-np.eye(3) + 0.1 * rng.standard_normal((3, 3)), rng.standard_normal((3, 2)),
+                                  rng.standard_normal((2, 3)), rng.standard_normal((2, 2)), "first")
+    second = StateSpaceRealization(-2 * np.eye(2), rng.standard_normal((2, 2)), rng.standard_normal((1, 2)),
+                                   rng.standard_normal((1, 2)), "second")
+    joined = series(first, second)
+    assert joined.A.shape == (5, 5)
+    for s in (0.3j, 2.0j, 1.0 + 5.0j):
+        np.testing.assert_allclose(joined.frequency_response(s),
+                                   second.frequency_response(s) @ first.frequency_response(s), rtol=1e-12)

@@ -31,7 +31,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from ..disturbance_band import DISTURBANCE_BAND_HZ
+from ..disturbance_band import DISTURBANCE_BANDWIDTH_HZ
 from ..dynamics.plant import SIGNAL_UNITS
 from ..errors import DesignError
 from ..lti import Plant, StateSpaceRealization
@@ -51,8 +51,6 @@ DEFAULT_FORCE_SCALE_N = 10.0e3
 #: The estimator's process noise: the paper's disturbance (about 1.5 kN rms per wheelset over 0.5 to
 #: 10 Hz); its measurement noise is the implementation's (:func:`estimator_noise`).
 DEFAULT_DISTURBANCE_RMS_N = 1.5e3
-#: The width of that band, Hz (:mod:`railcar.disturbance_band`): the white noise's intensity spreads over it.
-DISTURBANCE_BANDWIDTH_HZ = DISTURBANCE_BAND_HZ[1] - DISTURBANCE_BAND_HZ[0]
 #: The interval of the sensor noise's samples without an implementation (the default one's), s.
 DEFAULT_SAMPLE_TIME_S = 1.0e-3
 #: Performance outputs the regulator weighs, with their scale.

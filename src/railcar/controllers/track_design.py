@@ -41,13 +41,14 @@ import numpy as np
 import scipy.linalg
 import scipy.stats
 
-from ..disturbance_band import DISTURBANCE_BAND_HZ
+from ..disturbance_band import DISTURBANCE_BANDWIDTH_HZ
 from ..dynamics import FLOOR_ACCELERATIONS, wheelset_delays
 from ..dynamics.plant import RELATIVE_DISPLACEMENTS
 from ..errors import AnalysisError, DesignError
 from ..lti import Plant, StateSpaceRealization
 from ..lti.delay import delay_sections, pade_delay
 from ..lti.riccati import stabilising_riccati
+from ..lti.statespace import series
 from ..lti.stochastic import stability_and_covariance
 from ..units import as_instance, as_non_negative, as_positive
 from .base import MIN_DECAY_RATE_PER_S
@@ -178,15 +179,6 @@ class GeneralisedPlant:
         return self.A.shape[0]
 
 
-def _series(first: tuple[np.ndarray, ...], second: StateSpaceRealization) -> tuple[np.ndarray, ...]:
-    """``second`` after ``first`` (both SISO-compatible): states ``[first; second]``."""
-    A1, B1, C1, D1 = first
-    A2, B2, C2, D2 = second.A, second.B, second.C, second.D
-    n1, n2 = A1.shape[0], A2.shape[0]
-    A = np.block([[A1, np.zeros((n1, n2))], [B2 @ C1, A2]])
-    return A, np.vstack([B1, B2 @ D1]), np.hstack([D2 @ C1, C2]), D2 @ D1
-
-
 def _block_diagonal_copies(realization: StateSpaceRealization, copies: int) -> tuple[np.ndarray, ...]:
     eye = np.eye(copies)
     return tuple(np.kron(eye, m) for m in (realization.A, realization.B, realization.C, realization.D))
@@ -230,19 +222,20 @@ def track_generalised_plant(plant: Plant, design: TrackDesign, input_delay_s: fl
     D_yt = getattr(plant, "D_measured_track", None)
     D_yt = np.zeros((C_y.shape[0], plant.B_track.shape[1])) if D_yt is None else D_yt
     # The track: the shaping filter, then the gaps between consecutive wheelsets, each a Pade cascade.
-    shaping = tuple(np.asarray(x, dtype=float) for x in design.track.temporal_state_space(speed))
-    A_t, B_t, C_last, D_last = shaping
-    outputs_C, outputs_D = [C_last], [D_last]
+    chain = StateSpaceRealization(*(np.asarray(x, dtype=float) for x in design.track.temporal_state_space(speed)),
+                                  "track shaping filter")
+    outputs_C, outputs_D = [chain.C], [chain.D]
     delays = list(wheelset_delays(plant.vehicle, speed).values())
     sections = []
     for earlier, later in itertools.pairwise(delays):
         gap = later - earlier
         count = delay_sections(gap, highest)
         sections.append(count)
-        A_t, B_t, C_last, D_last = _series((A_t, B_t, C_last, D_last), pade_delay(gap, count))
-        outputs_C = [np.hstack([c, np.zeros((c.shape[0], A_t.shape[0] - c.shape[1]))]) for c in outputs_C]
-        outputs_C.append(C_last)
-        outputs_D.append(D_last)
+        chain = series(chain, pade_delay(gap, count))
+        outputs_C = [np.hstack([c, np.zeros((c.shape[0], chain.order - c.shape[1]))]) for c in outputs_C]
+        outputs_C.append(chain.C)
+        outputs_D.append(chain.D)
+    A_t, B_t = chain.A, chain.B
     C_t, D_t = np.vstack(outputs_C), np.vstack(outputs_D)  # wheelset alignments from the track states
     n_t = A_t.shape[0]
     W = design.weighting
@@ -409,8 +402,7 @@ def design_for_track(plant: Plant, design: TrackDesign, noise_rms: np.ndarray, s
         raise DesignError("a design for the track needs a force budget: give one, or a hardware force limit")
     try:
         g = track_generalised_plant(plant, design, input_delay_s)
-        band_hz = DISTURBANCE_BAND_HZ[1] - DISTURBANCE_BAND_HZ[0]
-        model_noise = g.B_f * (design.model_error_force_rms_n / np.sqrt(2 * band_hz))
+        model_noise = g.B_f * (design.model_error_force_rms_n / np.sqrt(2 * DISTURBANCE_BANDWIDTH_HZ))
         L = _estimator(g, noise, sample_time_s, model_noise)
         low, high = (_gains(g, w, noise, sample_time_s, L) for w in FORCE_WEIGHT_RANGE_N)
         if low.force_rms_n > budget:

@@ -114,13 +114,6 @@ class LoopPerformance:
     def to_dict(self) -> dict[str, float | bool]:
         return dataclasses.asdict(self)
 
-    def __getitem__(self, key: str) -> float | bool:
-        """The figure named ``key``, as the mapping this replaces gave it (for readers not yet moved
-        to the attributes)."""
-        if key not in self.__dataclass_fields__:
-            raise KeyError(key)
-        return getattr(self, key)
-
 
 @dataclass(frozen=True)
 class PerformanceRun:

@@ -15,7 +15,7 @@ import numpy as np
 
 from ..errors import SimulationError
 from ..units import as_integer, as_non_negative, as_positive
-from .statespace import StateSpaceRealization
+from .statespace import StateSpaceRealization, series
 
 __all__ = ["DELAY_PHASE_TOLERANCE_RAD", "PADE_SECTION_ORDER", "delay_phase_error", "delay_sections", "pade_delay"]
 
@@ -43,16 +43,14 @@ def pade_delay(delay_s: float, sections: int = 1, order: int = PADE_SECTION_ORDE
     import control
 
     numerator, denominator = control.pade(delay / sections, order)
-    section = control.ss(control.tf(numerator, denominator))
-    a, b, c, d = (np.asarray(m, dtype=float) for m in (section.A, section.B, section.C, section.D))
-    A, B, C, D = a, b, c, d
-    for _ in range(sections - 1):  # x_new' = a x_new + b y_old, y_new = c x_new + d y_old
-        n = A.shape[0]
-        A = np.block([[A, np.zeros((n, order))], [b @ C, a]])
-        B = np.vstack([B, b @ D])
-        C = np.hstack([d @ C, c])
-        D = d @ D
-    return StateSpaceRealization(A, B, C, D, f"{sections} x [{order}/{order}] Pade of {delay:.6g} s")
+    system = control.ss(control.tf(numerator, denominator))
+    section = StateSpaceRealization(*(np.asarray(m, dtype=float) for m in (system.A, system.B, system.C, system.D)),
+                                    "Pade section")
+    cascade = section
+    for _ in range(sections - 1):
+        cascade = series(cascade, section)
+    return StateSpaceRealization(cascade.A, cascade.B, cascade.C, cascade.D,
+                                 f"{sections} x [{order}/{order}] Pade of {delay:.6g} s")
 
 
 def delay_phase_error(realization: StateSpaceRealization, delay_s: float, frequency_rad_s: float) -> float:

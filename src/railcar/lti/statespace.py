@@ -69,6 +69,17 @@ class StateSpaceRealization:
         return control.ss(self.A, self.B, self.C, self.D, inputs=inputs, outputs=outputs, name=name)
 
 
+def series(first: StateSpaceRealization, second: StateSpaceRealization, method: str | None = None
+           ) -> StateSpaceRealization:
+    """``second`` driven by ``first``'s output, state ``[x_first; x_second]``:
+    ``A = [[A_1, 0], [B_2 C_1, A_2]]``, ``B = [B_1; B_2 D_1]``, ``C = [D_2 C_1, C_2]``, ``D = D_2 D_1``."""
+    n1, n2 = first.order, second.order
+    A = np.block([[first.A, np.zeros((n1, n2))], [second.B @ first.C, second.A]])
+    return StateSpaceRealization(A, np.vstack([first.B, second.B @ first.D]),
+                                 np.hstack([second.D @ first.C, second.C]), second.D @ first.D,
+                                 method or f"{second.method} after {first.method}")
+
+
 def static_gain(D: np.ndarray, method: str = "static gain") -> StateSpaceRealization:
     """A realisation without states: ``z = D w``."""
     D = as_array("D", D, FractionError)

@@ -192,11 +192,11 @@ def comparison_trade_off_figure(result: ComparisonResult) -> Figure:
             f = entry.figures
             if f is not None and f.performance and passive:
                 x = [max(f.noise_force_rms_n or 0.0, 1e-3)]
-                noise_axis.scatter(x, [f.performance["front_wheelset_rms_displacement_m"]
-                                       / passive["front_wheelset_rms_displacement_m"]], s=50, color=colour,
+                noise_axis.scatter(x, [f.performance.front_wheelset_rms_displacement_m
+                                       / passive.front_wheelset_rms_displacement_m], s=50, color=colour,
                                    marker="D", label=entry.controller_name)
-                noise_axis.scatter(x, [f.performance["car_rms_lateral_acceleration_m_s2"]
-                                       / passive["car_rms_lateral_acceleration_m_s2"]], s=50, facecolors="none",
+                noise_axis.scatter(x, [f.performance.car_rms_lateral_acceleration_m_s2
+                                       / passive.car_rms_lateral_acceleration_m_s2], s=50, facecolors="none",
                                    edgecolors=colour, marker="D")
             stable_points = [p for p in entry.rate_trade_off if p["displacement_rms_ratio"] is not None]
             rates = [p["sample_rate_hz"] for p in stable_points]

@@ -29,6 +29,7 @@ from ..controllers import (
     PassiveController,
     ScaledController,
     case_labels,
+    controller_case,
     sampled_loop,
     simulate_digital_loop,
 )
@@ -262,7 +263,7 @@ def _design(name: str, vehicle: VehicleParameters, speed: float, hardware: Hardw
 
 
 def _designed_for(name: str, design: TrackDesign | None) -> str | None:
-    if name == "passive":
+    if not controller_case(name).entry.measures:  # the passive car: designed for nothing
         return None
     return design.track.name if design is not None and track_designed(name) else "paper force disturbance"
 
@@ -365,7 +366,7 @@ def run_ride(vehicle: VehicleParameters, config: RideConfig | None = None, progr
     """Every controller of ``config`` at every speed (module docstring); ``progress(1)`` per step."""
     config = config or RideConfig()
     spectrum, measured = track_source(config.track)
-    wanted = any(track_designed(name) for name in config.controllers if name != "passive")
+    wanted = any(track_designed(name) for name in config.controllers)
     design = design_track_of(config, spectrum, measured) if wanted else None
     ride_spectrum = spectrum
     entries: list[RideEntry] = []
