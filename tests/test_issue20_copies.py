@@ -164,18 +164,23 @@ def _library_json(result, written, library_dir, cli_dir) -> str:
     return text.replace(str(library_dir), str(cli_dir))
 
 
+def _command_writes_what_the_library_gives(tmp_path, command, result, write, files):
+    """``railcar COMMAND --json --out`` prints the library's ``result`` and writes its files, byte for byte."""
+    cli_dir, library_dir = tmp_path / "cli", tmp_path / "library"
+    out = _cli([*COMMANDS[command][0], "--json", "--quiet", "--out", str(cli_dir)])
+    written = write(result, library_dir)
+    assert out == _library_json(result, written, library_dir, cli_dir)
+    _same_files(cli_dir, library_dir, files)
+
+
 @pytest.mark.slow
 def test_compare_prints_and_writes_what_the_library_gives(tmp_path):
     from railcar.output import write_comparison
     from railcar.output.comparison import COMPARISON_FILES
     from railcar.studies import ComparisonConfig, compare_controllers
 
-    cli_dir, library_dir = tmp_path / "cli", tmp_path / "library"
-    out = _cli([*COMMANDS["compare"][0], "--json", "--quiet", "--out", str(cli_dir)])
     result = compare_controllers(VEHICLE, ComparisonConfig(controllers=("passive",), duration_s=0.5))
-    written = write_comparison(result, library_dir)
-    assert out == _library_json(result, written, library_dir, cli_dir)
-    _same_files(cli_dir, library_dir, COMPARISON_FILES)
+    _command_writes_what_the_library_gives(tmp_path, "compare", result, write_comparison, COMPARISON_FILES)
 
 
 @pytest.mark.slow
@@ -184,13 +189,9 @@ def test_ride_prints_and_writes_what_the_library_gives(tmp_path):
     from railcar.output.ride import RIDE_FILES
     from railcar.studies import RideConfig, run_ride
 
-    cli_dir, library_dir = tmp_path / "cli", tmp_path / "library"
-    out = _cli([*COMMANDS["ride"][0], "--json", "--quiet", "--out", str(cli_dir)])
     with pytest.warns(ModelRangeWarning):  # (the passive car at 300 km/h on erri-low: the command says it too)
         result = run_ride(VEHICLE, RideConfig(controllers=("passive",), simulate=False))
-    written = write_ride(result, library_dir)
-    assert out == _library_json(result, written, library_dir, cli_dir)
-    _same_files(cli_dir, library_dir, RIDE_FILES)
+    _command_writes_what_the_library_gives(tmp_path, "ride", result, write_ride, RIDE_FILES)
 
 
 @pytest.mark.slow
@@ -198,14 +199,10 @@ def test_hunting_prints_and_writes_what_the_library_gives(tmp_path):
     from railcar.output.hunting import HUNTING_FILES, write_hunting
     from railcar.studies.hunting import HuntingConfig, run_hunting
 
-    cli_dir, library_dir = tmp_path / "cli", tmp_path / "library"
-    out = _cli([*COMMANDS["hunting"][0], "--json", "--quiet", "--out", str(cli_dir)])
     result = run_hunting(VEHICLE, HuntingConfig(from_m_s=290 / 3.6, to_m_s=300 / 3.6, step_m_s=10 / 3.6, compared=(),
                                                 ramp=False, continuation=False, bisection_steps=0, settle_s=0.5,
                                                 measure_s=0.5))
-    written = write_hunting(result, library_dir)
-    assert out == _library_json(result, written, library_dir, cli_dir)
-    _same_files(cli_dir, library_dir, HUNTING_FILES)
+    _command_writes_what_the_library_gives(tmp_path, "hunting", result, write_hunting, HUNTING_FILES)
 
 
 @pytest.mark.slow
