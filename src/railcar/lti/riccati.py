@@ -20,11 +20,14 @@ import scipy.linalg
 from ..errors import AnalysisError
 from .balance import balance_state_space
 
-__all__ = ["RICCATI_RESIDUAL_RTOL", "riccati_residual", "stabilising_riccati"]
+__all__ = ["RICCATI_RESIDUAL_RTOL", "minimum_energy_riccati", "riccati_residual", "stabilising_riccati"]
 
 #: The largest accepted residual of the equation, relative to ``||Q|| + ||P B R^-1 B^T P||``
 #: (the size of its terms): 1e-8 leaves room for the solvers' 1e-12 or so on a 100-state problem.
 RICCATI_RESIDUAL_RTOL = 1e-8
+#: A pole within this fraction of its modulus (or of 1/s) from the imaginary axis is on it, and an
+#: unstable mode whose controllability Gramian is below this fraction of the largest is uncontrollable.
+MINIMUM_ENERGY_AXIS_RTOL = 1e-10
 
 
 def riccati_residual(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, S: np.ndarray,
@@ -72,3 +75,40 @@ def _slycot_solution(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray,
 
     P, _, _ = control.care(A, B, Q, R, S)
     return np.asarray(P)
+
+
+def minimum_energy_riccati(A: np.ndarray, B: np.ndarray, R: np.ndarray | None = None
+                           ) -> tuple[np.ndarray, np.ndarray]:
+    """``(P, K)`` of the equation with ``Q = 0``, the minimum-energy stabilising state feedback: it
+    moves each pole of A in the closed right half plane to its mirror image and leaves the others.
+
+    Solved without the Hamiltonian (whose eigenvalues are then the pairs ``+-lambda`` of every pole,
+    the lightly damped stable ones among them, so that Schur methods lose their accuracy): in the
+    ordered real Schur form ``A = Z [[T_s, T_su], [0, T_u]] Z^T`` of the balanced A, the antistable
+    block's solution is ``P_u = Y^-1`` with ``T_u Y + Y T_u^T = B_u R^-1 B_u^T`` (a Lyapunov equation,
+    Y positive definite when the unstable modes are controllable) and ``P = Z diag(0, P_u) Z^T``.
+    :class:`~railcar.errors.AnalysisError` when an unstable mode cannot be controlled or A has a pole
+    on the imaginary axis."""
+    A, B = np.asarray(A, dtype=float), np.asarray(B, dtype=float)
+    R = np.eye(B.shape[1]) if R is None else np.asarray(R, dtype=float)
+    A_b, B_b, _, scale = balance_state_space(A, B)
+    T, Z, stable = scipy.linalg.schur(A_b, output="real", sort="lhp")
+    poles = np.linalg.eigvals(A_b)
+    if np.any(np.abs(poles.real) <= MINIMUM_ENERGY_AXIS_RTOL * np.maximum(np.abs(poles), 1.0)):
+        raise AnalysisError("the minimum-energy Riccati equation needs no pole on the imaginary axis")
+    P_b = np.zeros_like(A_b)
+    if stable < A_b.shape[0]:
+        T_u = T[stable:, stable:]
+        B_u = (Z.T @ B_b)[stable:]
+        Y = scipy.linalg.solve_continuous_lyapunov(T_u, B_u @ np.linalg.solve(R, B_u.T))
+        Y = 0.5 * (Y + Y.T)
+        eigenvalues = np.linalg.eigvalsh(Y)
+        if not eigenvalues[0] > MINIMUM_ENERGY_AXIS_RTOL * eigenvalues[-1]:
+            raise AnalysisError("an unstable mode cannot be controlled: the minimum-energy Riccati equation has "
+                                "no stabilising solution")
+        P_u = np.linalg.inv(Y)
+        Z_u = Z[:, stable:]
+        P_b = Z_u @ (0.5 * (P_u + P_u.T)) @ Z_u.T
+    P = P_b / np.outer(scale, scale)
+    K = np.linalg.solve(R, B.T @ P)
+    return P, K
