@@ -33,6 +33,7 @@ channels for at most :data:`DEFAULT_LIMIT_FRACTION` of the time (the union bound
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 from dataclasses import dataclass
 from typing import Any, Protocol, runtime_checkable
@@ -47,7 +48,7 @@ from ..dynamics.plant import RELATIVE_DISPLACEMENTS
 from ..errors import AnalysisError, DesignError
 from ..lti import Plant, StateSpaceRealization
 from ..lti.delay import delay_sections, pade_delay
-from ..lti.riccati import stabilising_riccati
+from ..lti.riccati import minimum_energy_riccati, stabilising_riccati
 from ..lti.statespace import series
 from ..lti.stochastic import stability_and_covariance
 from ..units import as_instance, as_non_negative, as_positive
@@ -57,10 +58,14 @@ from .realised import RealisedController
 __all__ = [
     "DEFAULT_LIMIT_FRACTION",
     "FORCE_BUDGET_RTOL",
+    "LeastStabilisingForce",
     "TrackDesign",
+    "TrackFigures",
     "TrackShaping",
     "design_for_track",
     "force_budget_n",
+    "least_stabilising_force",
+    "track_figures",
     "track_generalised_plant",
 ]
 
@@ -357,17 +362,24 @@ def _estimator(g: GeneralisedPlant, noise_rms: np.ndarray, sample_time_s: float,
     return L / noise_rms[None, :]
 
 
-def _force_rms(g: GeneralisedPlant, K: np.ndarray, L: np.ndarray, noise_rms: np.ndarray,
-               sample_time_s: float) -> float:
-    """The largest rms command of the design model's closed loop ``[x; x_e]`` driven by the track's
-    white noise and the sensor noise (intensity ``sigma^2 h``); ``inf`` when it is unstable or decays
-    more slowly than :data:`~railcar.controllers.base.MIN_DECAY_RATE_PER_S`."""
+def _command_covariance(g: GeneralisedPlant, K: np.ndarray, L: np.ndarray, noise_rms: np.ndarray,
+                        sample_time_s: float) -> tuple[float, np.ndarray | None]:
+    """The spectral abscissa of the design model's closed loop ``[x; x_e]`` driven by the track's
+    white noise and the sensor noise (intensity ``sigma^2 h``), and the covariance of its command
+    (``None`` when it is unstable)."""
     A_cl = np.block([[g.A, -g.B_u @ K], [L @ g.C_y, g.A - g.B_u @ K - L @ g.C_y]])
     noise = L * (noise_rms * np.sqrt(sample_time_s))[None, :]
     B_cl = np.block([[g.B_w, np.zeros((g.n_states, len(noise_rms)))],
                      [np.zeros((g.n_states, g.B_w.shape[1])), noise]])
     C_u = np.hstack([np.zeros_like(K), -K])
-    abscissa, covariance = stability_and_covariance(A_cl, B_cl, C_u)
+    return stability_and_covariance(A_cl, B_cl, C_u)
+
+
+def _force_rms(g: GeneralisedPlant, K: np.ndarray, L: np.ndarray, noise_rms: np.ndarray,
+               sample_time_s: float) -> float:
+    """The largest rms command of :func:`_command_covariance`'s loop; ``inf`` when it is unstable or
+    decays more slowly than :data:`~railcar.controllers.base.MIN_DECAY_RATE_PER_S`."""
+    abscissa, covariance = _command_covariance(g, K, L, noise_rms, sample_time_s)
     if covariance is None or abscissa > -MIN_DECAY_RATE_PER_S:
         return float("inf")
     return float(np.sqrt(np.max(np.diag(covariance))))
@@ -382,6 +394,119 @@ def _gains(g: GeneralisedPlant, force_weight_n: float, noise_rms: np.ndarray, sa
     except AnalysisError:
         return _Gains(np.zeros(g.B_u.T.shape), L, force_weight_n, float("inf"))
     return _Gains(K, L, force_weight_n, _force_rms(g, K, L, noise_rms, sample_time_s))
+
+
+@dataclass(frozen=True)
+class TrackFigures:
+    """A controller on the generalised plant (:func:`track_figures`): the closed loop's decay rate
+    (1/s), the worst floor point's weighted rms acceleration (m/s^2) and the largest actuator's rms
+    command (N), under the track and the sensor noise."""
+
+    decay_rate_per_s: float
+    floor_weighted_rms_m_s2: float
+    force_rms_n: float
+
+
+def track_figures(g: GeneralisedPlant, realization: StateSpaceRealization | None,
+                  noise_rms: np.ndarray | None = None, sample_time_s: float | None = None) -> TrackFigures | None:
+    """:class:`TrackFigures` of the LTI controller ``realization`` (from the measured outputs to the
+    commands; ``None``: the passive car) on ``g``, ``None`` when the loop is unstable; under the track
+    alone without ``noise_rms``. With it the sensor noise is white (intensity ``sigma^2 h``) and
+    through a feedthrough ``D`` reaches the command as the sampled noise does (``D diag(sigma^2) D^T``
+    added to its variance): right for a controller that rolls off below the Nyquist frequency (as
+    :func:`design_for_track`'s does); for one that does not, continuous white noise overstates the
+    sampled noise, whose exact force is :meth:`railcar.controllers.SampledLoop.noise_force_rms`."""
+    floors = len(FLOOR_ACCELERATIONS)
+    m, p = g.B_u.shape[1], g.C_y.shape[0]
+    if realization is None:
+        A_c, B_c, C_c, D_c = np.zeros((0, 0)), np.zeros((0, p)), np.zeros((m, 0)), np.zeros((m, p))
+    else:
+        A_c, B_c, C_c, D_c = realization.A, realization.B, realization.C, realization.D
+    k = A_c.shape[0]
+    if noise_rms is None:
+        sigma, white = np.zeros(p), np.zeros((p, 0))
+    else:
+        sigma = np.asarray(noise_rms, dtype=float)
+        white = np.diag(sigma * np.sqrt(sample_time_s))
+    A_cl = np.block([[g.A + g.B_u @ D_c @ g.C_y, g.B_u @ C_c], [B_c @ g.C_y, A_c]])
+    B_cl = np.block([[g.B_w, g.B_u @ D_c @ white], [np.zeros((k, g.B_w.shape[1])), B_c @ white]])
+    C_u = np.hstack([D_c @ g.C_y, C_c])
+    C_floor = np.hstack([g.C_z[:floors], np.zeros((floors, k))]) + g.D_zu[:floors] @ C_u
+    abscissa, covariance = stability_and_covariance(A_cl, B_cl, np.vstack([C_u, C_floor]))
+    if covariance is None:
+        return None
+    sampled = D_c @ np.diag(sigma ** 2) @ D_c.T
+    force = np.diag(covariance)[:m] + np.diag(sampled)
+    floor = np.diag(covariance)[m:] + np.diag(g.D_zu[:floors] @ sampled @ g.D_zu[:floors].T)
+    return TrackFigures(-abscissa, float(np.sqrt(np.max(floor))), float(np.sqrt(np.max(force))))
+
+
+@dataclass(frozen=True)
+class LeastStabilisingForce:
+    """What the least force that stabilises a car on a track is (:func:`least_stabilising_force`):
+    ``per_actuator_bound_n`` is ``sqrt(min trace E[u u^T] / m)``, so no linear time-invariant
+    controller that stabilises the design model has every actuator's rms force below it (the largest
+    rms of ``m`` forces is at least the root of their mean square); ``largest_actuator_n`` is the
+    largest actuator's rms force of the controller that attains the minimum; both 0 for a car that is
+    stable without control. ``unstable_modes`` counts the design model's unstable poles."""
+
+    per_actuator_bound_n: float
+    largest_actuator_n: float
+    unstable_modes: int
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"per_actuator_bound_n": self.per_actuator_bound_n, "largest_actuator_n": self.largest_actuator_n,
+                "unstable_modes": self.unstable_modes}
+
+
+def _least_force(g: GeneralisedPlant, noise_rms: np.ndarray, sample_time_s: float) -> LeastStabilisingForce:
+    """:class:`LeastStabilisingForce` of the generalised plant ``g`` (its command weight ``D_r`` the
+    identity, no roll-off): the H2 problem whose only cost is ``E[u^T u]``, solved by the
+    separation principle with the true noise (the track's and the sensors', no model-error force).
+    The regulator's Riccati equation then has ``Q = 0``: its stabilising solution moves each unstable
+    pole to its mirror image and leaves the stable ones (the minimum-energy control)."""
+    plant = g.plant_states
+    unstable = int(np.sum(np.linalg.eigvals(g.A[np.ix_(plant, plant)]).real >= 0.0))
+    if unstable == 0:
+        return LeastStabilisingForce(0.0, 0.0, 0)
+    m, N = g.B_u.shape[1], g.n_states
+    bare = dataclasses.replace(g, C_z=np.zeros((0, N)), D_zu=np.zeros((0, m)), C_r=np.zeros((m, N)),
+                               D_r=np.eye(m))
+    controlled = np.concatenate([g.plant_states, g.weighting_states])
+    track = g.track_states
+    A_11, A_12, A_22 = (g.A[np.ix_(controlled, controlled)], g.A[np.ix_(controlled, track)],
+                        g.A[np.ix_(track, track)])
+    B_1 = g.B_u[controlled]
+    P_11, K_1 = minimum_energy_riccati(A_11, B_1)
+    K = np.zeros((m, N))
+    K[:, controlled] = K_1
+    if len(track):  # the previewed track's part, as in _regulator with no state cost
+        K[:, track] = B_1.T @ scipy.linalg.solve_sylvester((A_11 - B_1 @ K_1).T, A_22, -(P_11 @ A_12))
+    L = _estimator(bare, noise_rms, sample_time_s)
+    abscissa, covariance = _command_covariance(bare, K, L, noise_rms, sample_time_s)
+    if covariance is None:
+        raise AnalysisError(f"the least-force loop is not stable (abscissa {abscissa:.3g} 1/s)")
+    return LeastStabilisingForce(float(np.sqrt(np.trace(covariance) / m)),
+                                 float(np.sqrt(np.max(np.diag(covariance)))), unstable)
+
+
+def least_stabilising_force(plant: Plant, design: TrackDesign, noise_rms: np.ndarray, sample_time_s: float,
+                            input_delay_s: float) -> LeastStabilisingForce:
+    """The least rms force with which any linear time-invariant controller stabilises ``plant``
+    (with its actuators, behind the input delay) on ``design``'s track, its sensors' noise
+    ``noise_rms`` sampled every ``sample_time_s`` (:class:`LeastStabilisingForce`; continuous time,
+    the wheelset gaps as the design's Pade cascades). A controller designed for any other purpose
+    that stabilises this car on this track needs at least this force there: where it exceeds the
+    force budget, no controller is stable on that car through the hardware's force limit."""
+    noise = np.asarray(noise_rms, dtype=float)
+    if noise.shape != (plant.C.shape[0],) or not np.all(noise > 0):
+        raise DesignError(f"the least stabilising force needs a positive noise rms for each of the "
+                          f"{plant.C.shape[0]} measured outputs, got {noise.tolist()}")
+    bare = dataclasses.replace(design, rolloff_hz=None, relative_displacement_scale_m=None)
+    try:
+        return _least_force(track_generalised_plant(plant, bare, input_delay_s), noise, sample_time_s)
+    except AnalysisError as error:
+        raise DesignError(f"the least stabilising force could not be computed: {error}") from None
 
 
 def design_for_track(plant: Plant, design: TrackDesign, noise_rms: np.ndarray, sample_time_s: float,
