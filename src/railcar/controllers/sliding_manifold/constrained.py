@@ -22,6 +22,16 @@ evaluated on the continuous loop with the implementation's delay and half a samp
 band (a 4th-order Butterworth band-pass from 0.5 to 10 Hz, as :mod:`railcar.excitation`). When no
 candidate meets the constraints it raises :class:`~railcar.errors.DesignError` with the evidence:
 the smallest sampled spectral radius and the smallest noise force found.
+
+With ``design_track`` (a :class:`~railcar.controllers.track_design.TrackDesign`) the search is for
+the track instead: the cost is the worst floor point's weighted rms acceleration relative to the
+passive car's on the track's generalised plant (:func:`~railcar.controllers.track_design.track_figures`:
+the hardware's input delay and the wheelset gaps as Pade cascades), and a candidate must also keep
+its rms force, the track's and the sampled sensor noise's together (the root of the sum of their
+squares, each the largest actuator's), within the force budget
+(:func:`~railcar.controllers.track_design.force_budget_n` of the force limit). With ``robust_cars``
+N > 0 a candidate must also decay as fast, sampled, on each of N seeded uncertain cars
+(:mod:`railcar.controllers.robust_cars`).
 """
 
 from __future__ import annotations
@@ -39,7 +49,9 @@ from ...errors import DesignError, NoFeasibleDesignError
 from ...lti import Plant
 from ...units import as_finite, as_integer, as_positive, shown
 from ..base import MIN_DECAY_RATE_PER_S
+from ..robust_cars import DESIGN_CARS_SEED, design_cars, stable_on
 from ..sampled import DigitalImplementation, sampled_loop
+from ..track_design import TrackDesign, force_budget_n, track_figures, track_generalised_plant
 from .controller import SlidingManifoldController
 from .designer import SlidingManifoldDesigner
 
@@ -125,6 +137,10 @@ class ConstrainedSlidingDesigner:
     nu_extra: tuple[int, ...] = NU_EXTRA
     eps_grid_s: tuple[float, ...] = EPS_GRID_S
     sliding_poles: tuple[float, ...] = SLIDING_POLES
+    #: the track the search is for (``None``: the paper's force disturbance)
+    design_track: TrackDesign | None = None
+    #: how many seeded uncertain cars every candidate must also be stable on, sampled
+    robust_cars: int = 0
 
     def __post_init__(self) -> None:
         if self.actuator is not None and not isinstance(self.actuator, Actuator):
@@ -138,12 +154,57 @@ class ConstrainedSlidingDesigner:
                                 for value in self._grid("eps_grid_s", self.eps_grid_s))
         self.sliding_poles = tuple(as_finite("sliding pole", value, "rad/s", DesignError)
                                    for value in self._grid("sliding_poles", self.sliding_poles))
+        if self.design_track is not None and not isinstance(self.design_track, TrackDesign):
+            raise DesignError(f"design_track must be a TrackDesign or None, got {shown(self.design_track)}")
+        self.robust_cars = as_integer("robust design cars", self.robust_cars, minimum=0, error=DesignError)
 
     @staticmethod
     def _grid(name: str, values: object) -> tuple:
         if isinstance(values, str) or not isinstance(values, tuple | list | np.ndarray) or len(values) == 0:
             raise DesignError(f"{name} must be a non-empty sequence of numbers, got {shown(values)}")
         return tuple(values)
+
+    def _track(self, plant: RailcarPlant, delay: float) -> dict[str, Any] | None:
+        """What the search for the track needs once: the generalised plant, the passive car's
+        figures on it, the force budget."""
+        if self.design_track is None:
+            return None
+        budget = self.design_track.force_budget_rms_n or force_budget_n(
+            self.implementation.force_limit_n, plant.B.shape[1], self.design_track.limit_fraction)
+        if budget is None:
+            raise DesignError("a search for the track needs a force budget: give one, or a hardware force limit")
+        g = track_generalised_plant(plant, self.design_track, delay)
+        passive = track_figures(g, None)
+        if passive is None:
+            raise DesignError("the passive car is unstable on the track's design model: a comfort ratio to it "
+                              "has no meaning")
+        return {"plant": g, "passive": passive, "budget_n": budget}
+
+    def _cost(self, candidate: SlidingManifoldController, plant: RailcarPlant, delay: float, noise_n: float,
+              track: dict[str, Any] | None, cars: tuple[RailcarPlant, ...], entry: dict[str, Any]) -> float | None:
+        """The candidate's cost (module docstring), its figures in ``entry``; ``None`` when it fails a
+        constraint of the track or of the uncertain cars."""
+        ratios = disturbance_rms_ratios(candidate, plant, delay)
+        entry["displacement_rms_ratio"] = ratios["y_1"]
+        entry["car_acceleration_rms_ratio"] = ratios["car_lateral_acceleration"]
+        cost = ratios["y_1"]
+        if track is not None:
+            figures = track_figures(track["plant"], candidate.realization)
+            if figures is None:
+                entry["track_stable"] = False
+                return None
+            force = float(np.hypot(figures.force_rms_n, noise_n))
+            entry["track_wd_ratio"] = figures.floor_weighted_rms_m_s2 / track["passive"].floor_weighted_rms_m_s2
+            entry["track_force_rms_n"] = force
+            entry["track_force_budget_n"] = track["budget_n"]
+            if force > track["budget_n"]:
+                return None
+            cost = entry["track_wd_ratio"]
+        if cars:
+            entry["stable_design_cars"] = stable_on(candidate, self.implementation, cars)
+            if entry["stable_design_cars"] < len(cars):
+                return None
+        return cost
 
     def design(self, plant: Plant) -> ConstrainedSlidingController:
         if not isinstance(plant, RailcarPlant):
@@ -152,6 +213,8 @@ class ConstrainedSlidingDesigner:
         if self.actuator is not None and getattr(plant, "actuator", None) is None:
             plant = plant.with_actuator(self.actuator)
         delay = (self.implementation.delay_samples + 0.5) * self.implementation.sample_time
+        track = self._track(plant, delay)
+        cars = design_cars(plant, self.robust_cars, DESIGN_CARS_SEED)
         record: list[dict[str, Any]] = []
         best: tuple[float, SlidingManifoldController] | None = None
         rho = SlidingManifoldDesigner(eps=1.0, proceed=True).design(plant).rho
@@ -177,11 +240,9 @@ class ConstrainedSlidingDesigner:
                             noise = float(np.max(sampled.noise_force_rms()))
                             entry["noise_force_rms_n"] = noise
                             if noise <= self.noise_force_limit_n:
-                                ratios = disturbance_rms_ratios(candidate, plant, delay)
-                                cost = ratios["y_1"]
-                                entry["displacement_rms_ratio"] = cost
-                                entry["car_acceleration_rms_ratio"] = ratios["car_lateral_acceleration"]
-                                if np.isfinite(cost) and (best is None or cost < best[0]):
+                                cost = self._cost(candidate, plant, delay, noise, track, cars, entry)
+                                entry["feasible"] = cost is not None
+                                if cost is not None and np.isfinite(cost) and (best is None or cost < best[0]):
                                     best = (cost, candidate)
                     record.append(entry)
         summary = _summary(record, self)
@@ -197,7 +258,8 @@ class ConstrainedSlidingDesigner:
 def _summary(record: list[dict[str, Any]], designer: ConstrainedSlidingDesigner) -> dict[str, Any]:
     radii = [e["spectral_radius"] for e in record if "spectral_radius" in e]
     noises = [e["noise_force_rms_n"] for e in record if "noise_force_rms_n" in e]
-    feasible = [e for e in record if "displacement_rms_ratio" in e]
+    within_noise = [e for e in record if "displacement_rms_ratio" in e]
+    feasible = [e for e in record if e.get("feasible")]
     evidence = (f"{len(record)} candidates (nu = rho .. rho + {max(designer.nu_extra)}, {len(designer.eps_grid_s)} "
                 f"eps from {min(designer.eps_grid_s):.1e} to {max(designer.eps_grid_s):.2g} s, sliding poles "
                 f"{', '.join(f'{p:g}' for p in designer.sliding_poles)} rad/s); "
@@ -205,9 +267,21 @@ def _summary(record: list[dict[str, Any]], designer: ConstrainedSlidingDesigner)
                 f"{len(radii)} decaying at {MIN_DECAY_RATE_PER_S:g}/s or faster, "
                 f"{len(noises)} sampled at {designer.implementation.sample_rate_hz:g} Hz with "
                 f"{designer.implementation.delay_samples} samples of delay decaying as fast (smallest spectral radius "
-                f"{min(radii) if radii else float('nan'):.4g}), {len(feasible)} within the noise force "
+                f"{min(radii) if radii else float('nan'):.4g}), {len(within_noise)} within the noise force "
                 f"{designer.noise_force_limit_n:g} N (smallest {min(noises) if noises else float('nan'):.4g} N)")
+    if designer.design_track is not None:
+        forces = [e["track_force_rms_n"] for e in within_noise if "track_force_rms_n" in e]
+        within = [e for e in within_noise
+                  if "track_force_rms_n" in e and e["track_force_rms_n"] <= e["track_force_budget_n"]]
+        evidence += (f"; on the {designer.design_track.track.name} track {len(within)} within the force budget "
+                     f"(smallest force {min(forces) if forces else float('nan'):.4g} N rms)")
+    if designer.robust_cars:
+        counts = [e["stable_design_cars"] for e in within_noise if "stable_design_cars" in e]
+        evidence += (f"; {sum(c == designer.robust_cars for c in counts)} stable, sampled, on all "
+                     f"{designer.robust_cars} design cars (the best on {max(counts) if counts else 0})")
     return {"constraints": {"noise_force_limit_n": designer.noise_force_limit_n,
+                            "design_track": designer.design_track.to_dict() if designer.design_track else None,
+                            "robust_cars": designer.robust_cars,
                             "implementation": designer.implementation.to_dict(),
                             "actuator": designer.actuator.to_dict() if designer.actuator else None},
             "evidence": evidence, "feasible": len(feasible)}
