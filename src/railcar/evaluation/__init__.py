@@ -17,6 +17,7 @@ from .comfort import (
 from .hardware import DEFAULT_HARDWARE, Hardware, PracticalFigures, loop_response, practical_figures
 from .metrics import RunMetrics, correlation, peak, ratios, rms, run_metrics
 from .nonlinear import NonlinearLoop, NonlinearRun, simulate_nonlinear, simulate_nonlinear_sampled
+from .nonlinear_ride import NonlinearRide, NonlinearRideFailure, nonlinear_ride
 from .periodic import PeriodicOrbit, continue_orbits, shoot_orbit
 from .ride import DEFAULT_FLANGE_CLEARANCE_M, RideResponse, TrackLoop, ride_response, track_loop
 
@@ -27,6 +28,8 @@ __all__ = [
     "FrequencyWeighting",
     "Hardware",
     "NonlinearLoop",
+    "NonlinearRide",
+    "NonlinearRideFailure",
     "NonlinearRun",
     "PeriodicOrbit",
     "PracticalFigures",
@@ -39,6 +42,7 @@ __all__ = [
     "loop_response",
     "mean_comfort_from_psd",
     "mean_comfort_lateral",
+    "nonlinear_ride",
     "peak",
     "practical_figures",
     "ratios",
