@@ -168,10 +168,12 @@ def test_the_constrained_search_designs_judges_and_exports_on_the_hardware_given
     """The issue's case: Tustin at 1 kHz (the rest the defaults of the help, so a 20 Hz first-order
     actuator). The export records that hardware; its discrete controller is the Tustin discretisation
     of its continuous one; its sampled loop, closed here, is stable and is the loop the search recorded
-    for the candidate it chose (a search on other hardware would have recorded another radius)."""
+    for the candidate it chose (a search on other hardware would have recorded another radius). The
+    search for the paper's disturbance, the issue's case (for the track none is in the force budget:
+    tests/controllers/test_track_search.py)."""
     path = tmp_path / "constrained.json"
     status = main(["design", "--controllers", "sliding-manifold-constrained", "--discretisation", "tustin",
-                   "--export", str(path), "--json", "--quiet"])
+                   "--design-track", "paper", "--export", str(path), "--json", "--quiet"])
     assert status == 0
     capsys.readouterr()
     data = json.loads(path.read_text())

@@ -20,9 +20,9 @@ from ..units import as_positive, kmh_to_m_s, m_s_to_kmh
 from .session import Progress, finished, quiet_option, strict_option
 
 __all__ = ["MAX_SWEEP_SPEEDS", "RANGE_END_FACTOR", "Study", "StudyOutput", "cases_from_options", "comma_list",
-           "controller_options", "default_actuator", "given", "given_on_command_line",
+           "controller_options", "default_actuator", "design_track_option", "given", "given_on_command_line",
            "json_option", "km_h_to_m_s", "kmh", "not_with", "params_option", "print_json", "print_result",
-           "range_end", "refuse_count", "run_study", "speed_list", "text_cell", "unit_check",
+           "range_end", "refuse_count", "run_study", "speed_list", "text_cell", "track_option", "unit_check",
            "warn_if_implausible_kmh"]
 
 #: A speed range whose end is above this many times the fastest plausible speed
@@ -184,6 +184,34 @@ def controller_options(default: tuple[str, ...], what: str = "controllers"):
                  f"[default: {','.join(default)}]")(command)
 
     return decorate
+
+
+def track_option(default: str):
+    """``--track NAME|FILE``: the track a command rides (``default`` its default), the one help of every
+    command that rides one."""
+    from ..excitation.track import track_names_text
+
+    return click.option("--track", default=None, metavar="NAME|FILE",
+                        help=f"the track: {track_names_text()}  [default: {default}]")
+
+
+def design_track_option(default: str, ridden: bool = True):
+    """``--design-track``: what the methods that can be designed for a track
+    (:func:`railcar.studies.designs.track_designed`, named in the help) are designed for: a track's
+    name or file, ``paper`` (the paper's force disturbance) and, where the command rides a track
+    (``ridden``), ``ridden``; ``default`` its default."""
+    from ..controllers import CONTROLLERS
+    from ..excitation.track import track_names_text
+    from ..studies.designs import DESIGN_FOR_PAPER, DESIGN_FOR_RIDDEN, DESIGN_TRACK_SETTING
+
+    methods = ", ".join(name for name, entry in CONTROLLERS.items() if DESIGN_TRACK_SETTING in entry.settings())
+    choices = f"{DESIGN_FOR_RIDDEN} (the track ridden), " if ridden else ""
+    return click.option(
+        "--design-track", default=None, metavar=f"NAME|FILE|{DESIGN_FOR_RIDDEN + '|' if ridden else ''}"
+                                                f"{DESIGN_FOR_PAPER}",
+        help=f"what the designs that can be designed for a track ({methods}) are designed for: {choices}"
+             f"{DESIGN_FOR_PAPER} (the paper's force disturbance, as the others are), or a track "
+             f"({track_names_text()})  [default: {default}]")
 
 
 def layout_options(command):

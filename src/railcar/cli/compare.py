@@ -5,11 +5,13 @@ from __future__ import annotations
 import click
 
 from ..studies import COMPARED, ComparisonConfig, compare_controllers, comparison_steps
+from ..studies.ride import NO_LIMIT_MARK
 from .common import (
     HARDWARE_OPTIONS,
     StudyOutput,
     cases_from_options,
     controller_options,
+    design_track_option,
     hardware_from_options,
     hardware_options,
     json_option,
@@ -18,12 +20,18 @@ from .common import (
     params_option,
     run_study,
     text_cell,
+    track_option,
 )
 
 DEFAULTS = ComparisonConfig()
 #: The sampled loop's verdict in the text table.
 VERDICTS = {"stable": "yes", "too slow": "TOO SLOW", "unstable": "NO"}
 DEFAULT_OUT = "comparison"
+#: The mark of a figure computed without the force limit (the linear loop), and its footnote.
+NO_LIMIT = NO_LIMIT_MARK
+NO_LIMIT_NOTE = (f"{NO_LIMIT} computed without the force limit: the linear loop (the sampled loop unsaturated: its "
+                 f"stability, slowest mode, margins, minimum sample rate and noise-induced force); the others are "
+                 f"from seeded runs through the hardware, with the limit")
 
 
 def _output() -> StudyOutput:
@@ -39,23 +47,31 @@ def _output() -> StudyOutput:
 @click.option("--speed", type=float, default=None, help=f"speed [km/h]  [default: {kmh(DEFAULTS.speed_m_s)}]")
 @click.option("--duration", type=float, default=None,
               help=f"simulated time of the disturbance run [s]  [default: {DEFAULTS.duration_s:g}]")
-@click.option("--seed", type=int, default=None, help="seed of the disturbance and the noise  [default: 0]")
+@click.option("--seed", type=int, default=None,
+              help="seed of the disturbance, the track and the noise  [default: 0]")
+@track_option(DEFAULTS.track)
+@design_track_option(DEFAULTS.design_track)
+@click.option("--track-duration", type=float, default=None,
+              help=f"simulated time of the ride on the track [s]  [default: {DEFAULTS.track_duration_s:g}]")
 @click.option("--out", "out_dir", default=None, metavar="DIR",
               help=f"write comparison.json, comparison.md and the figures here (e.g. {DEFAULT_OUT})")
 @hardware_options
 @params_option
 @json_option
 def compare(controllers: str | None, sensors: str | None, speed: float | None, duration: float | None,
-            seed: int | None, out_dir: str | None, vehicle_source: str | None, as_json: bool, **hardware: object
-            ) -> None:
+            seed: int | None, track: str | None, design_track: str | None, track_duration: float | None,
+            out_dir: str | None, vehicle_source: str | None, as_json: bool, **hardware: object) -> None:
     """Every controller (the paper's, a constrained sliding-manifold design, LQG, H-infinity, skyhook,
-    the passive car) on the same real hardware: sampled, delayed, actuator, noise, force limit."""
+    the passive car) on the same real hardware: sampled, delayed, actuator, noise, force limit; on
+    the paper's disturbance and on a track (the Wd improvement over the passive car in dB)."""
     settings = {"controllers": cases_from_options(controllers, sensors, COMPARED),
-             "speed_m_s": None if speed is None else km_h_to_m_s(speed), "duration_s": duration, "seed": seed,
-             "hardware": hardware_from_options({key: hardware[key] for key in HARDWARE_OPTIONS})}
+                "speed_m_s": None if speed is None else km_h_to_m_s(speed), "duration_s": duration, "seed": seed,
+                "track": track, "design_track": design_track, "track_duration_s": track_duration,
+                "hardware": hardware_from_options({key: hardware[key] for key in HARDWARE_OPTIONS})}
     study = run_study("compare", ComparisonConfig, settings, vehicle_source, steps=comparison_steps,
                       describe=lambda config: f"{len(config.controllers)} controllers, "
-                                              f"{config.duration_s:g} s of disturbance each",
+                                              f"{config.duration_s:g} s of disturbance and "
+                                              f"{config.track_duration_s:g} s on {config.track} each",
                       run=compare_controllers, out_dir=out_dir, output=_output, as_json=as_json)
     if study is None:
         return
@@ -63,13 +79,14 @@ def compare(controllers: str | None, sensors: str | None, speed: float | None, d
     click.echo(f"{vehicle.name} at {kmh(config.speed_m_s)} km/h on real hardware "
                f"({config.hardware.implementation.sample_rate_hz:g} Hz, {config.hardware.implementation.delay_samples} "
                f"samples of delay, actuator {data['hardware'].get('actuator_bandwidth_hz')} Hz):")
-    click.echo(f"  {'controller':36} {'stable':8} {'slowest':>8} {'y_1 peak':>9} {'car rms':>8} {'F rms':>8} "
-               f"{'at limit':>8} {'noise F':>8} {'delay m.':>9} {'(samples)':>9} {'disk':>5} {'min fs':>8}")
+    mark = NO_LIMIT
+    click.echo(f"  {'controller':36} {'stable' + mark:8} {'slowest' + mark:>8} {'y_1 peak':>9} {'car rms':>8} "
+               f"{'F rms':>8} {'at limit':>8} {'noise F' + mark:>8} {'delay m.' + mark:>9} {'(samples)' + mark:>10} "
+               f"{'disk' + mark:>5} {'min fs' + mark:>8}")
     for entry in data["controllers"]:
         if not entry.get("designed"):
             click.echo(f"  {entry['case']:36} not designed: {entry['error']}")
             continue
-
         click.echo(f"  {entry['case']:36} {VERDICTS.get(entry['sampled_verdict'], 'NO'):8} "
                    f"{text_cell(entry['slowest_time_constant_s'], 1, 's'):>8} "
                    f"{text_cell(entry['front_wheelset_peak_displacement_m'], 1e3, 'mm'):>9} "
@@ -78,9 +95,26 @@ def compare(controllers: str | None, sensors: str | None, speed: float | None, d
                    f"{text_cell(entry['fraction_at_force_limit'], 100, '%'):>8} "
                    f"{text_cell(entry['noise_force_rms_n'], 1, 'N'):>8} "
                    f"{text_cell(entry['delay_margin_s'], 1e3, 'ms'):>9} "
-                   f"{text_cell(entry['delay_margin_samples']):>9} {text_cell(entry['disk_margin']):>5} "
+                   f"{text_cell(entry['delay_margin_samples']):>10} {text_cell(entry['disk_margin']):>5} "
                    f"{text_cell(entry['min_sample_rate_hz'], 1, 'Hz'):>8}")
+    passive = data["passive_track_ride"]
+    click.echo(f"on {data['track']} at {kmh(config.speed_m_s)} km/h, {config.track_duration_s:g} s seeded through the "
+               f"hardware (Wd dB over the passive car in the same run, its Wd "
+               f"{text_cell(passive['car_lateral_acc_weighted_rms_m_s2'], 1, ' m/s^2')}):")
+    click.echo(f"  {'controller':36} {'designed for':24} {'stable' + mark:8} {'Wd dB':>6} {'F rms':>8} "
+               f"{'at limit':>8}")
+    for entry in data["controllers"]:
+        if not entry.get("designed"):
+            continue
+        ride = entry["track_ride"]
+        click.echo(f"  {entry['case']:36} {entry['designed_for'] or '-':24} "
+                   f"{VERDICTS.get(entry['sampled_verdict'], 'NO'):8} "
+                   f"{text_cell(ride['wd_improvement_db']):>6} "
+                   f"{text_cell(ride['control_force_rms_n'], 1e-3, 'kN'):>8} "
+                   f"{text_cell(ride['force_limit_fraction'], 100, '%'):>8}"
+                   + (f"  {ride['note']}" if ride["note"] else ""))
     click.echo(f"  stable: the sampled loop's slowest mode decays at {config.min_decay_rate_per_s:g}/s or faster "
                f"(slowest: its time constant); margins of the loop as built (discretised, delayed, held)")
+    click.echo(f"  {NO_LIMIT_NOTE}")
     if written:
         click.echo(f"wrote {len(written)} files to {out_dir}: {', '.join(path.name for path in written)}")

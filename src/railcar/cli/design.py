@@ -17,6 +17,7 @@ from ..output.export import DEFAULT_CONTROLLER_FORMAT, EXPORT_FORMATS, export_co
 from ..vehicle import load_vehicle
 from .common import (
     HARDWARE_OPTIONS,
+    design_track_option,
     given,
     hardware_from_options,
     hardware_options,
@@ -33,6 +34,10 @@ from .common import (
 
 #: A boundary-layer time constant above this (1 s) is surely not in seconds.
 MAX_EPS_S = 1.0
+#: What a method that can be designed for a track is designed for when ``--design-track`` is not
+#: given: the track ``railcar compare`` rides by default, so that ``design`` exports the controller
+#: ``compare`` judges.
+DEFAULT_DESIGN_TRACK = "erri-low"
 
 
 def _parse_poles(text: str | None) -> list[complex] | None:
@@ -60,6 +65,34 @@ def _designed_for_hardware(entry: ControllerEntry) -> bool:
     the hardware of the options."""
     return dataclasses.is_dataclass(entry.designer_class) and any(
         field.name == "implementation" for field in dataclasses.fields(entry.designer_class))
+
+
+def _design_track(case: Any, design_track: str | None) -> tuple[Any, str | None]:
+    """The :class:`~railcar.controllers.track_design.TrackDesign` the case is designed for (``None``:
+    the paper's force disturbance) and what ``designed_for`` says (``None`` for the passive car).
+    ``--design-track`` is refused for a method that cannot be designed for a track."""
+    from ..studies.designs import DESIGN_FOR_RIDDEN, track_designed
+    from ..studies.ride import design_track_named, designed_for
+
+    if not track_designed(case):
+        not_with("design_track", "--design-track", f"to the {case.method} controller", "it is designed for the "
+                 "paper's force disturbance only (railcar design --help names the methods designed for a track)")
+        return None, designed_for(case.label, None)
+    name = DEFAULT_DESIGN_TRACK if design_track is None else design_track
+    if name == DESIGN_FOR_RIDDEN:
+        raise click.UsageError(f"--design-track {DESIGN_FOR_RIDDEN} does not apply to railcar design: it rides no "
+                               f"track; give a track's name or file, or paper")
+    design = design_track_named(name)
+    return design, designed_for(case.label, design)
+
+
+def _recording(controller: Any, target: str | None) -> Any:
+    """``controller`` with what it was designed for in its ``to_dict()`` (and so in its export), where
+    its design data is a dict it carries (a realised controller: LQG, H-infinity)."""
+    design = getattr(controller, "design", None)
+    if target is None or not dataclasses.is_dataclass(controller) or not isinstance(design, dict):
+        return controller
+    return dataclasses.replace(controller, design=design | {"designed_for": target})
 
 
 def _describe(data: dict[str, Any]) -> list[str]:
@@ -105,6 +138,7 @@ def _describe(data: dict[str, Any]) -> list[str]:
 @click.option("--export", "export_path", metavar="FILE", default=None, help="write the controller to FILE")
 @click.option("--format", "file_format", type=click.Choice(EXPORT_FORMATS), default=DEFAULT_CONTROLLER_FORMAT,
               show_default=True)
+@design_track_option(DEFAULT_DESIGN_TRACK, ridden=False)
 @hardware_options
 @click.option("--hardware", "check_hardware", is_flag=True, default=False,
               help="judge the design on real hardware (the defaults of the hardware options)")
@@ -112,8 +146,8 @@ def _describe(data: dict[str, Any]) -> list[str]:
 @json_option
 def design(method: str, speed: float | None, sensors: str | None, signals: str | None, eps: float | None,
            nu: int | None, rho: int | None, sliding_poles: str | None, boundary_layer: str | None,
-           proceed: bool | None, export_path: str | None, file_format: str, check_hardware: bool,
-           vehicle_source: str | None, as_json: bool, **hardware: object) -> None:
+           proceed: bool | None, export_path: str | None, file_format: str, design_track: str | None,
+           check_hardware: bool, vehicle_source: str | None, as_json: bool, **hardware: object) -> None:
     """Design a controller (by default the paper's sliding-manifold output feedback, Theorem 1).
 
     With any hardware option (or --hardware) the design is judged on the sampled loop with the
@@ -122,7 +156,10 @@ def design(method: str, speed: float | None, sensors: str | None, signals: str |
     unstable. A method designed for the hardware (sliding-manifold-constrained) always is, and is
     judged and exported on the hardware it was designed for. Methods that model the actuators (lqg,
     hinf, sliding-manifold-constrained) are designed on the plant with them; the others on the
-    ideal plant, unless an actuator option is given."""
+    ideal plant, unless an actuator option is given. A method that can be designed for a track (the
+    help of --design-track names them) is designed for --design-track (by default the track railcar
+    compare rides, so that the export is the controller compare judges; paper: the paper's force
+    disturbance) on the hardware of the options, and judged and exported on it."""
     if export_path is None:
         not_with("file_format", "--format", "without --export", "it is the format of the file --export writes")
     hardware_given = {key: hardware[key] for key in HARDWARE_OPTIONS}
@@ -135,17 +172,18 @@ def design(method: str, speed: float | None, sensors: str | None, signals: str |
     case = controller_case(method, sensors)  # (a layout named in METHOD@LAYOUT wins over --sensors)
     if signals is not None and not case.entry.custom_signals:
         raise ControllerSelectionError(f"the {case.method} controller is not designed on custom signals")
-    use_hardware = (check_hardware or _designed_for_hardware(case.entry)
+    track, target = _design_track(case, design_track)
+    use_hardware = (check_hardware or _designed_for_hardware(case.entry) or track is not None
                     or any(value is not None and value is not False for value in hardware_given.values()))
     plant = build_plant(load_vehicle(vehicle_source), speed_m_s, signals if signals is not None else case.layout)
     constraints = hardware_from_options(hardware_given) if use_hardware else None
     on_actuators = constraints is not None and (actuator_given or case.entry.with_actuators)
     design_plant = constraints.plant(plant) if on_actuators else plant
     settings = {"eps": eps, "nu": nu, "rho": rho, "sliding_poles": _parse_poles(sliding_poles),
-                "boundary_layer": boundary_layer, "proceed": proceed}
+                "boundary_layer": boundary_layer, "proceed": proceed, "design_track": track}
     designer = _designer(case.entry, given(settings), constraints)
-    controller = designer.design(design_plant)
-    data = controller.to_dict()
+    controller = _recording(designer.design(design_plant), target)
+    data = controller.to_dict() | ({"designed_for": target} if target is not None else {})
     if export_path is not None:  # first: an unstable sampled loop is refused before any other work
         implementation = constraints.implementation if constraints is not None else None
         export_controller(controller, export_path, file_format, implementation,

@@ -5,13 +5,14 @@ from __future__ import annotations
 import click
 
 from ..errors import ExperimentError
-from ..excitation.track import track_names_text
 from ..studies import RideConfig, ride_steps, run_ride
+from ..studies.ride import NO_LIMIT_MARK
 from .common import (
     HARDWARE_OPTIONS,
     StudyOutput,
     cases_from_options,
     controller_options,
+    design_track_option,
     hardware_from_options,
     hardware_options,
     json_option,
@@ -22,6 +23,7 @@ from .common import (
     run_study,
     speed_list,
     text_cell,
+    track_option,
     unit_check,
 )
 
@@ -30,6 +32,11 @@ DEFAULTS = RideConfig()
 #: surely in newtons.
 MIN_CLEARANCE_MM = 0.5
 MAX_EQUAL_FORCE_KN = 500.0
+#: The footnotes of the text table: the figures computed without the force limit, and the simulated ones.
+STATIONARY_NOTE = (f"{NO_LIMIT_MARK} computed without the force limit: the stationary ride from the frequency domain, "
+                   f"the continuous linear loop (no limit, no sampling, no noise)")
+SIMULATED_NOTE = ("; after |: the seeded simulation through the hardware (sampled, delayed, noisy, force-limited), "
+                  "Wd dB over the passive car in the same run")
 
 
 def _output() -> StudyOutput:
@@ -49,12 +56,8 @@ def _band(text: str) -> tuple[float, float]:
 
 
 @click.command()
-@click.option("--track", default=None, metavar="NAME|FILE",
-              help=f"the track: {track_names_text()}  [default: {DEFAULTS.track}]")
-@click.option("--design-track", default=None, metavar="NAME|FILE",
-              help="what the designs that can be designed for a track (lqg) are designed for: ridden (the track "
-                   "ridden), paper (the paper's force disturbance, as the others are), or another track "
-                   f"({track_names_text()})  [default: {DEFAULTS.design_track}]")
+@track_option(DEFAULTS.track)
+@design_track_option(DEFAULTS.design_track)
 @click.option("--speed", type=float, default=None, help=f"speed [km/h]  [default: {kmh(DEFAULTS.speed_m_s)}]")
 @click.option("--speeds", default=None, metavar="A:B:STEP",
               help="also ride at these speeds [km/h] (comfort against speed; stationary ride only)")
@@ -108,12 +111,25 @@ def ride(track: str | None, design_track: str | None, speed: float | None, speed
     if study is None:
         return
     config, vehicle, data, written = study.config, study.vehicle, study.data, study.written
+    mark = NO_LIMIT_MARK
     click.echo(f"{vehicle.name} on {data['track']} at {kmh(config.speed_m_s)} km/h (wavelengths "
-               f"{config.band_wavelengths_m[0]:g} to {config.band_wavelengths_m[1]:g} m), stationary ride:")
-    click.echo(f"  {'controller':30} {'stable':7} {'Wz':>5} {'N_MV':>5} {'acc rms':>8} {'Wd rms':>7} "
-               f"{'y-track':>8} {'P(flange)':>9} {'F rms':>8}")
+               f"{config.band_wavelengths_m[0]:g} to {config.band_wavelengths_m[1]:g} m), stationary ride{mark}"
+               + (f" | {config.duration_s:g} s simulated through the hardware:" if config.simulate else ":"))
+    simulated = f" | {'Wd dB':>6} {'F rms':>8} {'at limit':>8}" if config.simulate else ""
+    click.echo(f"  {'controller':30} {'stable' + mark:7} {'Wz' + mark:>5} {'N_MV' + mark:>5} {'acc rms' + mark:>8} "
+               f"{'Wd rms' + mark:>7} {'y-track' + mark:>8} {'P(flange)' + mark:>10} {'F rms' + mark:>8}{simulated}")
 
-    def row(entry):
+    def simulation_cells(entry, simulated):
+        if not simulated:
+            return ""
+        simulation = entry.get("simulation")
+        if not simulation or "error" in simulation:
+            return f" | {'-':>6} {'-':>8} {'-':>8}"
+        return (f" | {text_cell(entry.get('simulated_wd_improvement_db')):>6} "
+                f"{text_cell(simulation['control_force_rms_n'], 1e-3, 'kN'):>8} "
+                f"{text_cell(simulation.get('force_limit_fraction'), 100, '%'):>8}")
+
+    def row(entry, simulated=config.simulate):
         if not entry.get("designed"):
             return f"  {entry['controller']:30} not designed: {entry['error']}"
         stable = ("yes" if entry["stable"] else "NO") + ("" if entry.get("sampled_stable") is not False else "*")
@@ -121,16 +137,17 @@ def ride(track: str | None, design_track: str | None, speed: float | None, speed
                 f"{text_cell(entry['n_mv']):>5} {text_cell(entry['car_lateral_acc_rms_m_s2']):>8} "
                 f"{text_cell(entry['car_lateral_acc_weighted_rms_m_s2']):>7} "
                 f"{text_cell(entry['wheelset_track_relative_rms_m'], 1e3, 'mm'):>8} "
-                f"{text_cell(entry['flange_contact_probability']):>9} "
-                f"{text_cell(entry['control_force_rms_n'], 1e-3, 'kN'):>8}")
+                f"{text_cell(entry['flange_contact_probability']):>10} "
+                f"{text_cell(entry['control_force_rms_n'], 1e-3, 'kN'):>8}{simulation_cells(entry, simulated)}")
 
     for entry in data["controllers"]:
         click.echo(row(entry))
     if data["equal_force"]:
         click.echo(f"at equal rms force {data['equal_force_n'] / 1e3:.3g} kN:")
         for entry in data["equal_force"]:
-            click.echo(row(entry))
+            click.echo(row(entry, simulated=False))
     if any(e.get("sampled_stable") is False for e in data["controllers"] + data["equal_force"]):
         click.echo("  * the sampled loop on this hardware is unstable: the figures are the continuous loop's")
+    click.echo(f"  {STATIONARY_NOTE}{SIMULATED_NOTE if config.simulate else ''}")
     if written:
         click.echo(f"wrote {len(written)} files to {out_dir}: {', '.join(path.name for path in written)}")

@@ -1,6 +1,6 @@
 """The ride of the nonlinear car on an irregular track, passive or with a controller through the hardware.
 
-The figures of the linear ride's seeded simulation (:func:`railcar.studies.ride._simulate`), on the
+The figures of the linear ride's seeded simulation (:func:`railcar.studies.ride.simulate_ride`), on the
 nonlinear car (:class:`~railcar.dynamics.nonlinear.NonlinearCar`: profile or two-cone contact, creep
 saturation, flange) instead of the linear plant, and what only the nonlinear car has: the wheels'
 flange contact by the contact law and the largest ``Y / Q`` against Nadal's limit.

@@ -1,5 +1,7 @@
 """The files of ``railcar compare``, written all or none: ``comparison.json``, ``comparison.md``
-(the table) and three figures (trade-offs, controller gains, time histories)."""
+(the tables: on the paper's disturbance and on the track) and three figures (trade-offs, controller
+gains, time histories). A figure computed without the force limit is marked
+(:data:`railcar.studies.ride.NO_LIMIT_MARK`) and footnoted."""
 
 from __future__ import annotations
 
@@ -10,11 +12,20 @@ from pathlib import Path
 from ..controllers.sampled import STABLE, TOO_SLOW
 from ..files import staged_folder, write_text
 from ..studies import ComparisonResult
+from ..studies.designs import DESIGN_FOR_PAPER, DESIGN_FOR_RIDDEN
+from ..studies.ride import NO_LIMIT_MARK
 from .figures import comparison_bode_figure, comparison_time_figure, comparison_trade_off_figure, save_figures
 from .tables import json_text
 from .tables import markdown_cell as cell
 
 __all__ = ["COMPARISON_FIGURES", "COMPARISON_FILES", "comparison_markdown", "write_comparison"]
+
+#: The mark of a figure computed without the force limit (the linear loop), and its footnote.
+NO_LIMIT = NO_LIMIT_MARK
+NO_LIMIT_NOTE = (f"{NO_LIMIT} Computed without the force limit: from the linear loop (the sampled loop unsaturated: "
+                 f"its stability, spectral radius, slowest mode, margins, minimum sample rate and noise-induced force; "
+                 f"the continuous controller's delay margin). The other figures are from seeded runs through the "
+                 f"hardware, with the limit (`figures_ignoring_force_limit` in comparison.json lists them).")
 
 #: The comparison's figures: file name -> drawing function.
 COMPARISON_FIGURES = {"figure_trade_off.png": comparison_trade_off_figure,
@@ -41,10 +52,11 @@ def comparison_markdown(result: ComparisonResult) -> str:
              f"it decays more slowly); its margins are those of the loop as built (the discretised controller with its "
              f"delay, behind the hold, on the plant with the actuators), the continuous controller's delay margin "
              f"beside them.", "",
-             "| controller | sampled loop stable | spectral radius | slowest mode [s] | front wheelset peak [mm] "
-             "| car rms acceleration [m/s^2] | force rms [kN] | time at force limit [%] | noise-induced force rms [N] "
-             "| delay margin as built [ms] | delay margin as built [samples] | continuous delay margin [ms] "
-             "| disk margin as built | minimum sample rate [Hz] |", "|---" * 14 + "|"]
+             f"| controller | sampled loop stable{NO_LIMIT} | spectral radius{NO_LIMIT} | slowest mode [s]{NO_LIMIT} "
+             f"| front wheelset peak [mm] | car rms acceleration [m/s^2] | force rms [kN] | time at force limit [%] "
+             f"| noise-induced force rms [N]{NO_LIMIT} | delay margin as built [ms]{NO_LIMIT} "
+             f"| delay margin as built [samples]{NO_LIMIT} | continuous delay margin [ms]{NO_LIMIT} "
+             f"| disk margin as built{NO_LIMIT} | minimum sample rate [Hz]{NO_LIMIT} |", "|---" * 14 + "|"]
     for entry in result.entries:
         data = entry.to_dict()
         if not data.get("designed"):
@@ -61,9 +73,43 @@ def comparison_markdown(result: ComparisonResult) -> str:
                  cell(data["continuous_delay_margin_s"], 1e3), cell(data["disk_margin"]),
                  cell(data["min_sample_rate_hz"])]
         lines.append(f"| {entry.case} | " + " | ".join(cells) + " |")
+    lines += ["", *_track_table(result), "", NO_LIMIT_NOTE]
     lines += ["", "![trade-offs](figure_trade_off.png)", "", "![controller gains](figure_controllers.png)", "",
               "![time histories](figure_time.png)", ""]
     return "\n".join(lines)
+
+
+def _design_target(design_track: str) -> str:
+    """What ``design_track`` designs for, in words."""
+    return {DESIGN_FOR_RIDDEN: "the track ridden", DESIGN_FOR_PAPER: "the paper's force disturbance"}.get(
+        design_track, f"the track {design_track}")
+
+
+def _track_table(result: ComparisonResult) -> list[str]:
+    """The ride of every case on the track through the hardware: what it was designed for, the sampled
+    loop's verdict, the Wd improvement over the passive car in the same seeded run, the rms force and
+    the time at the force limit."""
+    data = result.to_dict()
+    c = result.config
+    passive = data["passive_track_ride"]
+    lines = [f"## On the track: {data['track']}, {c.speed_m_s * 3.6:.0f} km/h, {c.track_duration_s:g} s", "",
+             f"The seeded simulation through the hardware (sampled, delayed, noisy, force-limited; seed {c.seed}), "
+             f"the passive car in the same run as the reference (Wd-weighted floor acceleration "
+             f"{cell(passive['car_lateral_acc_weighted_rms_m_s2'])} m/s^2): Wd improvement = 20 log10(Wd passive / "
+             f"Wd). The methods that can be designed for a track are designed for {_design_target(c.design_track)}, "
+             f"and judged as so designed on the paper's disturbance too.", "",
+             f"| controller | designed for | sampled loop stable{NO_LIMIT} | Wd improvement [dB] | force rms [kN] "
+             f"| time at force limit [%] | Wd rms [m/s^2] | note |", "|---" * 8 + "|"]
+    for entry in data["controllers"]:
+        if not entry.get("designed"):
+            lines.append(f"| {entry['case']} | {entry['designed_for'] or '-'} | not designed |" + " |" * 5)
+            continue
+        ride = entry["track_ride"]
+        lines.append(f"| {entry['case']} | {entry['designed_for'] or '-'} | {_verdict_cell(entry['sampled_verdict'])} "
+                     f"| {cell(ride['wd_improvement_db'])} | {cell(ride['control_force_rms_n'], 1e-3)} "
+                     f"| {cell(ride['force_limit_fraction'], 100.0)} "
+                     f"| {cell(ride['car_lateral_acc_weighted_rms_m_s2'])} | {ride['note'] or ''} |")
+    return lines
 
 
 def write_comparison(result: ComparisonResult, out_dir: str | os.PathLike[str],

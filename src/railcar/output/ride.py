@@ -14,7 +14,7 @@ from matplotlib.figure import Figure
 
 from ..evaluation.ride import RideFigures
 from ..files import staged_folder, write_text
-from ..studies.ride import RideEntry, RideResult
+from ..studies.ride import NO_LIMIT_MARK, RideEntry, RideResult
 from ..units import m_s_to_kmh
 from .figures import save_figures
 from .tables import json_text
@@ -27,11 +27,18 @@ __all__ = ["RIDE_FIGURES", "RIDE_FILES", "ride_equal_force_figure", "ride_markdo
 PSD_FLOOR_POINT = "floor_lateral_acceleration_front"
 PSD_WHEELSET = "y_1_rel_track"
 _COLOURS = ("k", "C0", "C3", "C2", "C1", "C4", "C5", "C6", "C8", "C9")
+#: The footnote of the figures marked :data:`~railcar.studies.ride.NO_LIMIT_MARK`.
+NO_LIMIT_NOTE = (f"{NO_LIMIT_MARK} Computed without the force limit: the stationary ride from the frequency domain "
+                 f"(the continuous linear loop, without the limit, the sampling and the noise) and the sampled loop's "
+                 f"stability (the linear loop, unsaturated). The seeded simulation's figures are through the hardware, "
+                 f"with the limit (`figures_ignoring_force_limit` in ride.json lists the others).")
 
 
 def _table(entries: list[dict], with_simulation: bool) -> list[str]:
-    header = ("| controller | gain | stable (continuous / sampled) | Wz | N_MV (lateral) | floor rms [m/s^2] "
-              "| Wd rms [m/s^2] | wheelset-track rms [mm] | P(flange) | force rms [kN] |")
+    m = NO_LIMIT_MARK
+    header = (f"| controller | gain | stable (continuous / sampled){m} | Wz{m} | N_MV (lateral){m} "
+              f"| floor rms [m/s^2]{m} | Wd rms [m/s^2]{m} | wheelset-track rms [mm]{m} | P(flange){m} "
+              f"| force rms [kN]{m} |")
     lines = [header, "|" + "---|" * (header.count("|") - 1)]
     for e in entries:
         if not e.get("designed"):
@@ -86,12 +93,15 @@ def ride_markdown(result: RideResult) -> str:
              "seeded simulation below has them). N_MV is the lateral part only (the model has no vertical or "
              "longitudinal motion).", ""]
     lines += _table(data["controllers"], c.simulate)
+    lines += ["", NO_LIMIT_NOTE]
     if data["equal_force"]:
         lines += ["", f"## At equal rms control force ({cell(data['equal_force_n'], 1e-3)} kN)", "",
                   "Each controller's output scaled by the gain shown (u = g K(s) y).", ""]
         lines += _table(data["equal_force"], False)
     if data["speed_sweep"]:
-        lines += ["", "## Against speed", "", "| speed [km/h] | controller | stable | Wz | N_MV | force rms [kN] |",
+        m = NO_LIMIT_MARK
+        lines += ["", "## Against speed", "", f"Stationary ride{m}.", "",
+                  f"| speed [km/h] | controller | stable{m} | Wz{m} | N_MV{m} | force rms [kN]{m} |",
                   "|---|---|---|---|---|---|"]
         order = {name: k for k, name in enumerate(c.controllers)}
         rows = sorted(data["controllers"] + data["speed_sweep"], key=lambda e: (e["speed_m_s"], order[e["controller"]]))

@@ -11,6 +11,16 @@ one that decays more slowly is "too slow". Trade-off curves: displacement agains
 force (the constrained sliding-manifold search's candidates) and against sample rate (every
 controller, the continuous loop with the implementation's delay plus half a sample, where the
 sampled loop is stable).
+
+And every case rides a track (``track``, default ERRI low) at the same speed: the seeded simulation
+through the hardware of :func:`railcar.studies.ride.simulate_ride` (sampled, delayed, noisy,
+force-limited) for ``track_duration_s``, whose Wd-weighted floor acceleration gives the Wd
+improvement in dB over the passive car in the same seeded run (the passive car always rides, as the
+reference, listed or not), with the rms force and the fraction of time at the force limit. The
+methods that can be designed for a track are designed for ``design_track`` (default ``ridden``:
+the track ridden; ``paper``: the paper's force disturbance), and are judged as so designed on the
+paper's disturbance too. :data:`LIMIT_IGNORING_FIGURES` names the figures computed without the force
+limit (from the linear loop, continuous or sampled).
 """
 
 from __future__ import annotations
@@ -22,6 +32,7 @@ from typing import Any
 
 from ..controllers import CONTROLLERS, Controller, case_labels, controller_case, sampled_loop
 from ..controllers.base import MIN_DECAY_RATE_PER_S
+from ..controllers.sampled import STABLE
 from ..controllers.sliding_manifold import disturbance_rms_ratios
 from ..dynamics import PAPER_SPEED_M_S, build_plant
 from ..errors import ExperimentError, RailcarError
@@ -29,9 +40,21 @@ from ..evaluation import DEFAULT_HARDWARE, Hardware, PracticalFigures, practical
 from ..evaluation.hardware import LoopPerformance
 from ..units import as_non_negative, as_positive, as_speed, m_s_to_kmh
 from ..vehicle import VehicleParameters
-from .designs import design_case
+from .designs import DESIGN_FOR_RIDDEN, design_case, evaluation_plant, track_designed
+from .ride import (
+    RideConfig,
+    RideSimulation,
+    SimulationFailure,
+    design_track_of,
+    designed_for,
+    ride_track,
+    simulate_ride,
+    track_source,
+    wd_improvement_db,
+)
 
-__all__ = ["COMPARED", "ComparisonConfig", "ComparisonEntry", "ComparisonResult", "compare_controllers"]
+__all__ = ["COMPARED", "LIMIT_IGNORING_FIGURES", "TRACK_RIDE_FIGURES", "ComparisonConfig", "ComparisonEntry",
+           "ComparisonResult", "compare_controllers"]
 
 #: The cases ``railcar compare`` runs by default: every registered method on the paper's two layouts.
 COMPARED = case_labels(tuple(CONTROLLERS), ("wheelset", "bogie"))
@@ -40,6 +63,19 @@ TRADE_OFF_RATES_HZ = (250.0, 500.0, 1000.0, 2000.0, 5000.0, 10000.0, 20000.0)
 
 #: The figures of the performance run in a row (every figure of :class:`~railcar.evaluation.hardware.LoopPerformance`).
 PERFORMANCE_FIGURES = tuple(f.name for f in dataclasses.fields(LoopPerformance))
+#: The figures of the ride on the track in a row (``track_ride``): the seeded simulation's
+#: (:class:`~railcar.studies.ride.RideSimulation`), the Wd improvement over the passive car and why
+#: there is no ride (``note``).
+TRACK_RIDE_FIGURES = (*(f.name for f in dataclasses.fields(RideSimulation)), "wd_improvement_db", "note")
+#: The figures of a row computed without the force limit: those of the linear loop, the sampled one
+#: unsaturated (its verdict, spectral radius, slowest mode, margins, minimum sample rate and the
+#: noise-induced force) and the continuous one (its stability and delay margin, the trade-off against
+#: sample rate). The paper's disturbance run and the ride on the track have the limit.
+LIMIT_IGNORING_FIGURES = ("stable", "sampled_verdict", "sampled_decay_rate_per_s", "slowest_time_constant_s",
+                          "continuous_stable", "spectral_radius", "noise_force_rms_n", "delay_margin_s",
+                          "delay_margin_samples", "delay_margin_whole_samples", "continuous_delay_margin_s",
+                          "disk_margin", "disk_phase_margin_deg", "loop_at_a_time", "min_sample_rate_hz",
+                          "rate_trade_off")
 
 Progress = Callable[[int], object]
 
@@ -57,6 +93,12 @@ class ComparisonConfig:
     seed: int = 0
     target_peak_displacement_m: float = 5.0e-3
     min_decay_rate_per_s: float = MIN_DECAY_RATE_PER_S
+    #: the track every case rides (a name or file, :func:`railcar.studies.ride.track_source`) and for how long, s
+    track: str = "erri-low"
+    track_duration_s: float = 60.0
+    #: what the methods that can be designed for a track are designed for: ``ridden`` (``track``),
+    #: ``paper`` (the paper's force disturbance) or a track's name or file
+    design_track: str = DESIGN_FOR_RIDDEN
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "speed_m_s", as_speed(self.speed_m_s))
@@ -64,6 +106,17 @@ class ComparisonConfig:
             "minimum decay rate", self.min_decay_rate_per_s, "1/s", ExperimentError))
         object.__setattr__(self, "duration_s", as_positive("duration", self.duration_s, "s", ExperimentError))
         object.__setattr__(self, "controllers", case_labels(self.controllers))
+        object.__setattr__(self, "track_duration_s", as_positive("track duration", self.track_duration_s, "s",
+                                                                 ExperimentError))
+        track_source(self.track)  # an unknown track or a bad file is refused here, and so is the design track:
+        _ = self.ride
+
+    @property
+    def ride(self) -> RideConfig:
+        """The ride on the track as :func:`railcar.studies.ride.simulate_ride` takes it."""
+        return RideConfig(track=self.track, speeds_m_s=(self.speed_m_s,), controllers=self.controllers,
+                          hardware=self.hardware, duration_s=self.track_duration_s, seed=self.seed,
+                          design_track=self.design_track)
 
 
 @dataclass(frozen=True)
@@ -77,9 +130,14 @@ class ComparisonEntry:
     figures: PracticalFigures | None = field(repr=False)
     rate_trade_off: list[dict[str, Any]] = field(default_factory=list, repr=False)
     error: str | None = None
+    #: what it was designed for (:func:`railcar.studies.ride.designed_for`)
+    designed_for: str | None = None
+    #: its ride on the track (:data:`TRACK_RIDE_FIGURES`)
+    track_ride: dict[str, Any] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
-        base = {"case": self.case, "controller": self.controller_name, "layout": self.layout}
+        base = {"case": self.case, "controller": self.controller_name, "layout": self.layout,
+                "designed_for": self.designed_for}
         if self.figures is None:
             return base | {"stable": False, "designed": False, "error": self.error}
         f = self.figures
@@ -107,6 +165,7 @@ class ComparisonEntry:
             "controller_order": self.controller.realization.order if self.controller is not None else None,
             "note": f.note,
             "rate_trade_off": self.rate_trade_off,
+            "track_ride": self.track_ride,
         }
 
 
@@ -116,6 +175,9 @@ class ComparisonResult:
     vehicle: VehicleParameters
     entries: list[ComparisonEntry]
     noise_trade_off: dict[str, list[dict[str, Any]]]
+    #: the track's name and the passive car's ride on it (the reference of the dB)
+    track_name: str = ""
+    passive_track_ride: dict[str, Any] = field(default_factory=dict)
 
     @property
     def layouts(self) -> tuple[str, ...]:
@@ -133,8 +195,12 @@ class ComparisonResult:
                 "speed_km_h": m_s_to_kmh(self.config.speed_m_s), "hardware": self.config.hardware.to_dict(),
                 "duration_s": self.config.duration_s, "seed": self.config.seed,
                 "min_decay_rate_per_s": self.config.min_decay_rate_per_s,
+                "track": self.track_name, "track_duration_s": self.config.track_duration_s,
+                "design_track": self.config.design_track, "passive_track_ride": self.passive_track_ride,
                 "controllers": [entry.to_dict() for entry in self.entries],
-                "noise_trade_off": self.noise_trade_off}
+                "noise_trade_off": self.noise_trade_off,
+                "figures_ignoring_force_limit": [f"controllers[].{name}" for name in LIMIT_IGNORING_FIGURES]
+                + ["noise_trade_off"]}
 
 
 def rate_trade_off(controller: Controller, plant: Any, hardware: Hardware,
@@ -158,31 +224,54 @@ def rate_trade_off(controller: Controller, plant: Any, hardware: Hardware,
     return points
 
 
+def _track_ride(simulation: RideSimulation | SimulationFailure | None, passive_wd_m_s2: float | None,
+                note: str = "") -> dict[str, Any]:
+    """A row's ``track_ride``: every one of :data:`TRACK_RIDE_FIGURES` (``None`` where there is none)."""
+    figures: dict[str, Any] = dict.fromkeys(TRACK_RIDE_FIGURES)
+    if isinstance(simulation, RideSimulation):
+        figures |= simulation.to_dict() | {"force_limit_fraction": simulation.force_limit_fraction}
+        figures["wd_improvement_db"] = wd_improvement_db(passive_wd_m_s2, simulation.car_lateral_acc_weighted_rms_m_s2)
+    elif isinstance(simulation, SimulationFailure):
+        note = simulation.error
+    figures["note"] = note
+    return figures
+
+
 def compare_controllers(vehicle: VehicleParameters, config: ComparisonConfig | None = None,
                         progress: Progress | None = None) -> ComparisonResult:
-    """Design and judge every controller of ``config`` on every layout (module docstring);
-    ``progress(1)`` after each controller."""
+    """Design and judge every controller of ``config`` on every layout, and ride each on the track
+    (module docstring); ``progress(1)`` after the passive car's ride and after each controller's
+    design and its ride."""
     config = config or ComparisonConfig()
     hardware = config.hardware
+    ride = config.ride
+    spectrum, measured = track_source(ride.track)
+    track = ride_track(ride, spectrum, measured)
+    wanted = any(track_designed(label) for label in config.controllers)
+    design_track = design_track_of(ride, spectrum, measured) if wanted else None
+    passive_run, _ = simulate_ride(None, evaluation_plant("passive", vehicle, config.speed_m_s, hardware), track, ride)
+    passive_wd = passive_run.car_lateral_acc_weighted_rms_m_s2 if isinstance(passive_run, RideSimulation) else None
+    passive_track_ride = _track_ride(passive_run, passive_wd)
+    if progress is not None:
+        progress(1)
     entries: list[ComparisonEntry] = []
     noise_trade_off: dict[str, list[dict[str, Any]]] = {}
     for label in config.controllers:
         case = controller_case(label)
         name, layout = case.method, case.layout
         actuated = hardware.plant(build_plant(vehicle, config.speed_m_s, layout))
+        target = designed_for(label, design_track)
         try:
-            controller = design_case(case, vehicle, config.speed_m_s, hardware)
+            controller = design_case(case, vehicle, config.speed_m_s, hardware, design_track)
         except RailcarError as error:
-            entries.append(ComparisonEntry(label, name, layout, None, None, error=str(error)))
+            entries.append(ComparisonEntry(label, name, layout, None, None, error=str(error), designed_for=target))
             if progress is not None:
-                progress(1)
+                progress(2)
             continue
         figures = practical_figures(controller, hardware, plant=actuated, duration_s=config.duration_s,
                                     seed=config.seed, target_peak_displacement_m=config.target_peak_displacement_m,
                                     min_decay_rate_per_s=config.min_decay_rate_per_s)
-        entries.append(ComparisonEntry(label, name, layout, controller, figures,
-                                       rate_trade_off(controller, actuated, hardware,
-                                                      min_decay_rate_per_s=config.min_decay_rate_per_s)))
+        trade_off = rate_trade_off(controller, actuated, hardware, min_decay_rate_per_s=config.min_decay_rate_per_s)
         search = getattr(controller, "search", None)
         if search:
             noise_trade_off[layout] = [
@@ -191,8 +280,22 @@ def compare_controllers(vehicle: VehicleParameters, config: ComparisonConfig | N
                 for candidate in search["candidates"] if candidate.get("displacement_rms_ratio") is not None]
         if progress is not None:
             progress(1)
-    return ComparisonResult(config, vehicle, entries, noise_trade_off)
+        if not case.entry.measures:  # the passive car: the reference run itself
+            track_ride = passive_track_ride
+        elif figures.sampled_verdict == STABLE:  # the rule of the paper's disturbance run
+            simulation, _ = simulate_ride(controller, evaluation_plant(case, vehicle, config.speed_m_s, hardware),
+                                          track, ride)
+            track_ride = _track_ride(simulation, passive_wd)
+        else:
+            track_ride = _track_ride(None, passive_wd, f"no ride: the sampled loop is {figures.sampled_verdict}")
+        entries.append(ComparisonEntry(label, name, layout, controller, figures, trade_off, designed_for=target,
+                                       track_ride=track_ride))
+        if progress is not None:
+            progress(1)
+    return ComparisonResult(config, vehicle, entries, noise_trade_off,
+                            spectrum.name if spectrum is not None else measured.name, passive_track_ride)
 
 
 def comparison_steps(config: ComparisonConfig) -> int:
-    return len(config.controllers)
+    """The passive car's ride on the track, then each case's design and its ride."""
+    return 1 + 2 * len(config.controllers)

@@ -43,6 +43,7 @@ from ..evaluation.metrics import rms
 from ..evaluation.ride import (
     DEFAULT_FLANGE_CLEARANCE_M,
     RIDE_POINTS,
+    RideFigures,
     RideResponse,
     force_rms,
     ride_frequencies,
@@ -70,8 +71,9 @@ from .designs import (
     track_designed,
 )
 
-__all__ = ["RideConfig", "RideEntry", "RideResult", "RideSimulation", "SimulationFailure", "equal_force_gain",
-           "ride_steps", "run_ride", "track_source"]
+__all__ = ["LIMIT_IGNORING_FIGURES", "NO_LIMIT_MARK", "RideConfig", "RideEntry", "RideResult", "RideSimulation",
+           "SimulationFailure", "design_track_named", "design_track_of", "designed_for", "equal_force_gain",
+           "ride_steps", "ride_track", "run_ride", "simulate_ride", "track_source", "wd_improvement_db"]
 
 #: The time step of the passive car's continuous simulation, s.
 PASSIVE_SIMULATION_STEP_S = 1.0e-3
@@ -82,6 +84,8 @@ FLANGE_WARNING_PROBABILITY = 0.01
 EQUAL_FORCE_RTOL = 1.0e-3
 #: The scale factors the equal-force search may use.
 EQUAL_FORCE_GAIN_RANGE = (1.0e-3, 1.0e3)
+#: What a controller not designed for a track is designed for (``designed_for``).
+PAPER_FORCE_DISTURBANCE = "paper force disturbance"
 
 Progress = Callable[[int], object]
 
@@ -127,7 +131,7 @@ class RideConfig:
 
 @dataclass(frozen=True)
 class RideSimulation:
-    """The figures of one seeded simulation (:func:`_simulate`), after the start from rest: the worst
+    """The figures of one seeded simulation (:func:`simulate_ride`), after the start from rest: the worst
     floor point and wheelset, SI units. ``n_mv`` is ``None`` when less than one 5 s window is left;
     ``force_limit_fraction`` (the share of samples at which a commanded force reached the limit) is
     there only for an active controller with a force limit."""
@@ -190,16 +194,35 @@ class RideEntry:
                 for key, value in data.items()}
 
 
+def wd_improvement_db(passive_wd_m_s2: float | None, wd_m_s2: float | None) -> float | None:
+    """The Wd improvement over the passive car, dB: ``20 log10(Wd_passive / Wd)`` of two Wd-weighted
+    rms floor accelerations (``None`` when either is missing or zero)."""
+    return float(20 * np.log10(passive_wd_m_s2 / wd_m_s2)) if passive_wd_m_s2 and wd_m_s2 else None
+
+
 def _with_improvement(entries: list[dict[str, Any]]) -> list[dict[str, Any]]:
     """Each simulation's Wd improvement over the passive car's in the same seeded run, dB
-    (``20 log10(Wd_passive / Wd)``): the figure a field test reports, through the hardware."""
+    (:func:`wd_improvement_db`): the figure a field test reports, through the hardware."""
     passive = next((e.get("simulation") for e in entries if e["controller"] == "passive"), None)
     reference = passive.get("car_lateral_acc_weighted_rms_m_s2") if isinstance(passive, dict) else None
     for entry in entries:
         simulation = entry.get("simulation")
         value = simulation.get("car_lateral_acc_weighted_rms_m_s2") if isinstance(simulation, dict) else None
-        entry["simulated_wd_improvement_db"] = float(20 * np.log10(reference / value)) if reference and value else None
+        entry["simulated_wd_improvement_db"] = wd_improvement_db(reference, value)
     return entries
+
+
+#: The figures of an entry of ``railcar ride --json`` (``controllers``, ``equal_force``, ``speed_sweep``)
+#: computed without the force limit: the stationary ride from the frequency domain (the continuous
+#: linear loop: no limit, no sampling, no noise) and the sampled loop's verdict (the linear loop,
+#: unsaturated). Only ``simulation`` and ``simulated_wd_improvement_db`` (the seeded run through the
+#: hardware) have the limit.
+LIMIT_IGNORING_FIGURES = ("stable", "sampled_stable",
+                          *(item.name for item in fields(RideFigures) if item.name != "stable"),
+                          "floor_points", "wheelsets", "control_force_rms_per_wheelset_n")
+#: The mark of a figure computed without the force limit in the text and markdown tables of ``ride``
+#: and ``compare`` (a footnote says what it means).
+NO_LIMIT_MARK = "^"
 
 
 @dataclass(frozen=True)
@@ -227,7 +250,10 @@ class RideResult:
                 "speed_sweep": [e.to_dict() for e in self.entries if e.speed_m_s != c.speed_m_s],
                 "equal_force_n": self.equal_force_n,
                 "equal_force": [e.to_dict() for e in self.equal_force],
-                "model_range_warnings": list(self.model_range_warnings)}
+                "model_range_warnings": list(self.model_range_warnings),
+                "figures_ignoring_force_limit": [f"{group}[].{name}" for group in ("controllers", "equal_force",
+                                                                                  "speed_sweep")
+                                                 for name in LIMIT_IGNORING_FIGURES]}
 
 
 #: The header of a measured track file and of a spectrum table file.
@@ -262,35 +288,58 @@ def _design(name: str, vehicle: VehicleParameters, speed: float, hardware: Hardw
             evaluation_plant(name, vehicle, speed, hardware))
 
 
-def _designed_for(name: str, design: TrackDesign | None) -> str | None:
-    if not controller_case(name).entry.measures:  # the passive car: designed for nothing
+def designed_for(name: str, design: TrackDesign | None) -> str | None:
+    """What case ``name`` is designed for when a study designs with ``design``: the track's name for a
+    method designed for it (:func:`~railcar.studies.designs.track_designed`), else the paper's force
+    disturbance; ``None`` for the passive car (designed for nothing)."""
+    if not controller_case(name).entry.measures:
         return None
-    return design.track.name if design is not None and track_designed(name) else "paper force disturbance"
+    return design.track.name if design is not None and track_designed(name) else PAPER_FORCE_DISTURBANCE
 
 
-def design_track_of(config: RideConfig, spectrum: TrackSpectrum | None, measured: MeasuredTrack | None
-                    ) -> TrackDesign | None:
-    """The :class:`~railcar.controllers.track_design.TrackDesign` of ``config.design_track`` (``None``:
-    the paper's disturbance)."""
-    if config.design_track == DESIGN_FOR_PAPER:
-        return None
-    if config.design_track == DESIGN_FOR_RIDDEN:
-        name, source = config.track, measured if measured is not None else spectrum
-    else:
-        name = config.design_track
-        other_spectrum, other_measured = track_source(name)
-        source = other_measured if other_measured is not None else other_spectrum
+def _track_design(name: str, source: TrackSpectrum | MeasuredTrack, band_wavelengths_m: tuple[float, float]
+                  ) -> TrackDesign:
     try:
-        return track_design(source, config.band_wavelengths_m)
+        return track_design(source, band_wavelengths_m)
     except DisturbanceError as error:
         raise ExperimentError(f"cannot design for the track {name!r} ({error}); give --design-track paper, or a "
                               f"spectrum to design for") from None
 
 
-def _simulate(controller: Controller | None, plant: RailcarPlant, track: TrackIrregularity | MeasuredTrack,
-              config: RideConfig) -> tuple[RideSimulation | SimulationFailure | None, bool | None]:
-    """The seeded run: (its figures, or why it failed, or ``None`` for an unstable sampled loop;
-    whether the sampled loop is stable, ``None`` for the passive car)."""
+def design_track_named(name: str, band_wavelengths_m: tuple[float, float] = DEFAULT_BAND_WAVELENGTHS_M
+                       ) -> TrackDesign | None:
+    """The :class:`~railcar.controllers.track_design.TrackDesign` of a track's name or file
+    (:func:`track_source`; ``paper``, :data:`~railcar.studies.designs.DESIGN_FOR_PAPER`: ``None``, the
+    paper's force disturbance)."""
+    if name == DESIGN_FOR_PAPER:
+        return None
+    spectrum, measured = track_source(name)
+    return _track_design(name, measured if measured is not None else spectrum, band_wavelengths_m)
+
+
+def design_track_of(config: RideConfig, spectrum: TrackSpectrum | None, measured: MeasuredTrack | None
+                    ) -> TrackDesign | None:
+    """The :class:`~railcar.controllers.track_design.TrackDesign` of ``config.design_track`` (``None``:
+    the paper's disturbance); ``spectrum`` and ``measured`` are ``config.track``'s (:func:`track_source`)."""
+    if config.design_track != DESIGN_FOR_RIDDEN:
+        return design_track_named(config.design_track, config.band_wavelengths_m)
+    return _track_design(config.track, measured if measured is not None else spectrum, config.band_wavelengths_m)
+
+
+def ride_track(config: RideConfig, spectrum: TrackSpectrum | None, measured: MeasuredTrack | None
+               ) -> TrackIrregularity | MeasuredTrack:
+    """The track the seeded simulation rides: the measured one, or one synthesised from ``spectrum``
+    with ``config.seed``."""
+    return measured or TrackIrregularity(spectrum, config.band_wavelengths_m, seed=config.seed)
+
+
+def simulate_ride(controller: Controller | None, plant: RailcarPlant, track: TrackIrregularity | MeasuredTrack,
+                  config: RideConfig) -> tuple[RideSimulation | SimulationFailure | None, bool | None]:
+    """The seeded simulation on ``track`` for ``config.duration_s`` through the hardware of
+    ``config``: the passive car (``controller`` ``None``, on the bare ``plant``) in continuous time,
+    an active controller through its digital implementation (sampled, delayed, noisy, force-limited).
+    Returns (its figures, or why it failed, or ``None`` for an unstable sampled loop; whether the
+    sampled loop is stable, ``None`` for the passive car)."""
     speed = plant.speed_m_s
     delays = list(wheelset_delays(plant.vehicle, speed).values())
     implementation = config.hardware.implementation
@@ -374,7 +423,7 @@ def run_ride(vehicle: VehicleParameters, config: RideConfig | None = None, progr
     for speed in config.speeds_m_s:
         if measured is not None and ride_spectrum is None:
             ride_spectrum = measured.periodogram(config.band_wavelengths_m)
-        track = measured or TrackIrregularity(spectrum, config.band_wavelengths_m, seed=config.seed)
+        track = ride_track(config, spectrum, measured)
         for name in config.controllers:
             try:
                 controller, plant = _design(name, vehicle, speed, config.hardware, design)
@@ -387,11 +436,11 @@ def run_ride(vehicle: VehicleParameters, config: RideConfig | None = None, progr
                                      config.flange_clearance_m, config.points, name=name)
             simulation, sampled = None, None
             if speed == config.speed_m_s and config.simulate and response.stable:
-                simulation, sampled = _simulate(controller, plant, track, config)
+                simulation, sampled = simulate_ride(controller, plant, track, config)
             elif controller is not None and speed == config.speed_m_s:
                 sampled = sampled_loop(controller, config.hardware.implementation, plant).stable
             entries.append(RideEntry(name, speed, response, simulation, sampled, controller=controller,
-                                     designed_for=_designed_for(name, design)))
+                                     designed_for=designed_for(name, design)))
             if controller is not None and speed == config.speed_m_s and response.stable:
                 main[name] = (controller, plant)
             if progress is not None:
