@@ -83,7 +83,7 @@ NOISELESS = Hardware(DEFAULT_HARDWARE.actuator, DigitalImplementation(sensor_noi
 def _linear_ride(name: str, controller, vehicle: VehicleParameters, track, hardware: Hardware = DEFAULT_HARDWARE
                  ) -> object:
     """The linear ride's seeded simulation (railcar.studies.ride) of the same track and hardware."""
-    simulate = getattr(linear_ride_module, "simulate_ride", None) or linear_ride_module._simulate
+    simulate = linear_ride_module.simulate_ride
     plant = evaluation_plant(name, vehicle, SPEED, hardware)
     figures, _ = simulate(controller, plant, track, linear_ride_module.RideConfig(duration_s=SHORT_S,
                                                                                   hardware=hardware))

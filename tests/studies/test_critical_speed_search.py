@@ -65,7 +65,7 @@ def analytic_loop(monkeypatch):
     the crossing), and a design that fails at the speeds in ``failing`` (m/s)."""
     state = {"crossing": kmh_to_m_s(333.3), "failing": []}
 
-    def design(name, vehicle, speed, hardware):
+    def design(name, vehicle, speed, hardware, design_track=None):
         if any(np.isclose(speed, bad, rtol=SPEED_RTOL) for bad in state["failing"]):
             raise DesignError(f"stub: no design at {speed} m/s")
         return "designed"

@@ -13,6 +13,7 @@ from ..controllers.sliding_manifold.designer import BOUNDARY_LAYERS
 from ..dynamics import PAPER_SPEED_M_S, build_plant
 from ..errors import ControllerSelectionError, DesignError
 from ..evaluation import practical_figures
+from ..excitation.track import DEFAULT_TRACK
 from ..output.export import DEFAULT_CONTROLLER_FORMAT, EXPORT_FORMATS, export_controller
 from ..vehicle import load_vehicle
 from .common import (
@@ -34,10 +35,6 @@ from .common import (
 
 #: A boundary-layer time constant above this (1 s) is surely not in seconds.
 MAX_EPS_S = 1.0
-#: What a method that can be designed for a track is designed for when ``--design-track`` is not
-#: given: the track ``railcar compare`` rides by default, so that ``design`` exports the controller
-#: ``compare`` judges.
-DEFAULT_DESIGN_TRACK = "erri-low"
 
 
 def _parse_poles(text: str | None) -> list[complex] | None:
@@ -78,7 +75,7 @@ def _design_track(case: Any, design_track: str | None) -> tuple[Any, str | None]
         not_with("design_track", "--design-track", f"to the {case.method} controller", "it is designed for the "
                  "paper's force disturbance only (railcar design --help names the methods designed for a track)")
         return None, designed_for(case.label, None)
-    name = DEFAULT_DESIGN_TRACK if design_track is None else design_track
+    name = DEFAULT_TRACK if design_track is None else design_track
     if name == DESIGN_FOR_RIDDEN:
         raise click.UsageError(f"--design-track {DESIGN_FOR_RIDDEN} does not apply to railcar design: it rides no "
                                f"track; give a track's name or file, or paper")
@@ -138,7 +135,7 @@ def _describe(data: dict[str, Any]) -> list[str]:
 @click.option("--export", "export_path", metavar="FILE", default=None, help="write the controller to FILE")
 @click.option("--format", "file_format", type=click.Choice(EXPORT_FORMATS), default=DEFAULT_CONTROLLER_FORMAT,
               show_default=True)
-@design_track_option(DEFAULT_DESIGN_TRACK, ridden=False)
+@design_track_option(DEFAULT_TRACK, ridden=False)
 @hardware_options
 @click.option("--hardware", "check_hardware", is_flag=True, default=False,
               help="judge the design on real hardware (the defaults of the hardware options)")

@@ -15,7 +15,7 @@ from pathlib import Path
 import click
 
 from ..errors import DisturbanceError, ExperimentError
-from ..excitation.track import track_names_text
+from ..excitation.track import DEFAULT_TRACK, track_names_text
 from ..memory import check_duration, format_bytes, format_count, format_duration
 from ..parallel import check_scheduler_address, check_workers
 from ..studies.robustness import (
@@ -34,6 +34,7 @@ from .common import (
     StudyOutput,
     cases_from_options,
     controller_options,
+    design_track_option,
     hardware_from_options,
     hardware_options,
     json_option,
@@ -74,6 +75,12 @@ OTHER_DESIGN_SECONDS = 0.5
 #: the worst-case search (1.6 to 3.7 s), the closed-loop critical speeds, fixed and scheduled (up to
 #: 1.0 s), the stability map (0.3 to 0.8 s).
 STAGE_SECONDS = {"worst_case": 4.0, "critical_speeds": 1.2, "stability_map": 0.8}
+#: A design for the track (``--design-track``, by default) of a method that can be, s, measured as
+#: :data:`ROW_SECONDS` (LQG: 3 to 5 s), and its closed-loop critical speed scheduled, designed again
+#: at every speed of the search (LQG on the wheelset layout: 194 s, 40 designs, ten of them failing
+#: the force budget above 344 km/h).
+TRACK_DESIGN_SECONDS = 5.0
+SCHEDULED_TRACK_SECONDS = 200.0
 
 
 def _method(label: str) -> str:
@@ -92,9 +99,21 @@ def sample_seconds(config: RobustnessConfig) -> float:
 
 def fixed_seconds(config: RobustnessConfig) -> float:
     """Computing time of what does not grow with the samples, s: each controller's design
-    (:data:`DESIGN_SECONDS`) and the stages after the samples it runs (:data:`STAGE_SECONDS`)."""
+    (:data:`DESIGN_SECONDS`; :data:`TRACK_DESIGN_SECONDS` for a design for the track) and the stages
+    after the samples it runs (:data:`STAGE_SECONDS`; :data:`SCHEDULED_TRACK_SECONDS` for the scheduled
+    critical speed of a design for the track)."""
+    from ..controllers import controller_case
+    from ..studies.designs import DESIGN_FOR_PAPER, track_designed
+
     stages = sum(seconds for stage, seconds in STAGE_SECONDS.items() if getattr(config, stage))
-    return sum(DESIGN_SECONDS.get(_method(label), OTHER_DESIGN_SECONDS) + stages for label in config.controllers)
+    total = 0.0
+    for label in config.controllers:
+        for_track = config.design_track != DESIGN_FOR_PAPER and track_designed(label)
+        total += (TRACK_DESIGN_SECONDS if for_track else DESIGN_SECONDS.get(_method(label), OTHER_DESIGN_SECONDS))
+        total += stages
+        if for_track and config.critical_speeds and controller_case(label).entry.schedulable:
+            total += SCHEDULED_TRACK_SECONDS
+    return total
 
 
 def _processes(config: RobustnessConfig) -> int:
@@ -207,6 +226,7 @@ def _warn_failed(result: RobustnessResult, config: RobustnessConfig) -> None:
 @click.option("--speeds", default=None, metavar="A:B:STEP", help="also judge at these speeds [km/h]")
 @click.option("--ride", "ride_track", default=None, metavar="TRACK",
               help=f"also ride each vehicle on this track ({track_names_text(files=False)})")
+@design_track_option(DEFAULT_TRACK, ridden=False)
 @click.option("--no-worst-case", is_flag=True, default=False, help="skip the worst-case search")
 @click.option("--corners", type=int, default=None, help=f"corners the worst-case search tries  "
               f"[default: {DEFAULTS.corners}]")
@@ -226,9 +246,9 @@ def _warn_failed(result: RobustnessResult, config: RobustnessConfig) -> None:
 @json_option
 def robustness(samples: int | None, uncertainty: str | None, method: str | None, controllers: str | None,
                sensors: str | None, speed: float | None, speeds: str | None, ride_track: str | None,
-               no_worst_case: bool, corners: int | None, no_speed_search: bool, workers: int | None,
-               scheduler: str | None, seed: int | None, out_dir: str | None, resume: bool, max_hours: float | None,
-               vehicle_source: str | None, as_json: bool, **hardware: object) -> None:
+               design_track: str | None, no_worst_case: bool, corners: int | None, no_speed_search: bool,
+               workers: int | None, scheduler: str | None, seed: int | None, out_dir: str | None, resume: bool,
+               max_hours: float | None, vehicle_source: str | None, as_json: bool, **hardware: object) -> None:
     """Fixed controllers (designed on the nominal vehicle) over uncertain vehicles: stability, sampled
     loop, eps_0, H2 figures, worst case, closed-loop critical speeds."""
     if resume and out_dir is None:
@@ -254,7 +274,7 @@ def robustness(samples: int | None, uncertainty: str | None, method: str | None,
         "samples": samples, "uncertainty": uncertainty, "method": method, "seed": seed,
         "controllers": cases_from_options(controllers, sensors, DEFAULT_ROBUSTNESS_CONTROLLERS),
         "design_speed_m_s": main, "speeds_m_s": speed_list(main, speeds),
-        "ride_track": ride_track, "worst_case": not no_worst_case, "corners": corners,
+        "ride_track": ride_track, "design_track": design_track, "worst_case": not no_worst_case, "corners": corners,
         "critical_speeds": not no_speed_search, "stability_map": not no_speed_search,
         "workers": workers, "scheduler": scheduler,
         "hardware": hardware_from_options({key: hardware[key] for key in HARDWARE_OPTIONS}),

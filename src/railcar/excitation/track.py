@@ -41,6 +41,7 @@ from ..units import as_array, as_callable, as_integer, as_positive, shown
 
 __all__ = [
     "DEFAULT_BAND_WAVELENGTHS_M",
+    "DEFAULT_TRACK",
     "TRACK_SPECTRA",
     "ChineseSpectrum",
     "ERRISpectrum",
@@ -226,6 +227,10 @@ TRACK_SPECTRA: dict[str, Callable[[], TrackSpectrum]] = {
     **{f"fra-{track_class}": partial(FRASpectrum, track_class) for track_class in sorted(FRASpectrum.A_CM2_RAD_M)},
     "china": ChineseSpectrum,
 }
+
+#: The track every study rides, and designs for, by default (``railcar ride``, ``compare``, ``design``,
+#: ``robustness``): ERRI B176's low irregularity, a well-kept high-speed line (docs/references.md, section 3).
+DEFAULT_TRACK = "erri-low"
 
 #: Consecutive numbered names (``fra-1``, ``fra-2``, ...) are listed as a range ``fra-1 .. fra-6`` from
 #: this many on (two are listed one by one).

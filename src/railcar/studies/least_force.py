@@ -24,7 +24,7 @@ from ..controllers.track_design import LeastStabilisingForce, force_budget_n, le
 from ..dynamics import PAPER_SPEED_M_S, build_plant
 from ..errors import DesignError, ExperimentError
 from ..evaluation import DEFAULT_HARDWARE, Hardware
-from ..excitation.track import track_spectrum
+from ..excitation.track import DEFAULT_TRACK, track_spectrum
 from ..parallel import run_tasks
 from ..units import as_integer, as_speed, m_s_to_kmh
 from ..vehicle import VehicleParameters, load_uncertainty
@@ -43,7 +43,7 @@ class LeastForceConfig:
     method: str = "latin-hypercube"
     uncertainty: str | None = None
     layout: str = "wheelset"
-    track: str = "erri-low"
+    track: str = DEFAULT_TRACK
     speed_m_s: float = PAPER_SPEED_M_S
     hardware: Hardware = DEFAULT_HARDWARE
     workers: int = 1

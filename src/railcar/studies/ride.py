@@ -53,6 +53,7 @@ from ..evaluation.ride import (
 )
 from ..excitation.track import (
     DEFAULT_BAND_WAVELENGTHS_M,
+    DEFAULT_TRACK,
     MeasuredTrack,
     TabulatedSpectrum,
     TrackIrregularity,
@@ -94,7 +95,7 @@ Progress = Callable[[int], object]
 class RideConfig:
     """What to ride on, how fast (m/s; the first speed is the main one), with which controllers."""
 
-    track: str = "erri-low"
+    track: str = DEFAULT_TRACK
     speeds_m_s: tuple[float, ...] = (PAPER_SPEED_M_S,)
     controllers: tuple[str, ...] = ("passive", "sliding-manifold@wheelset", "sliding-manifold@bogie")
     hardware: Hardware = DEFAULT_HARDWARE

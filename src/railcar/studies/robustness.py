@@ -67,16 +67,19 @@ from ..controllers import (
     sampled_loop,
     scan_eps,
 )
+from ..controllers.track_design import TrackDesign
 from ..dynamics import FLOOR_ACCELERATIONS, PAPER_SPEED_M_S, build_plant, critical_speed
 from ..dynamics.plant import APPLIED_FORCES, PLAUSIBLE_SPEED_M_S, RailcarPlant
 from ..errors import DesignError, ExperimentError, RailcarError, StoredResultWarning
 from ..evaluation import DEFAULT_HARDWARE, Hardware
+from ..excitation.track import DEFAULT_TRACK
 from ..lti.stochastic import stability_and_covariance
 from ..memory import check_fits, format_count
 from ..parallel import check_scheduler_address, check_workers, run_tasks
 from ..units import as_integer, as_speed, kmh_to_m_s, m_s_to_kmh
 from ..vehicle import SampleSet, UncertaintyModel, VehicleParameters, load_uncertainty
 from .designs import design_controller, evaluation_plant
+from .ride import design_track_named
 
 __all__ = [
     "DEFAULT_ROBUSTNESS_CONTROLLERS",
@@ -187,6 +190,9 @@ class RobustnessConfig:
     eps_margin: bool = True
     covariance: bool = True
     ride_track: str | None = None
+    #: what the methods that can be designed for a track are designed for: a track's name or file, or
+    #: ``paper`` (:func:`railcar.studies.ride.design_track_named`)
+    design_track: str = DEFAULT_TRACK
     worst_case: bool = True
     corners: int = DEFAULT_CORNERS
     critical_speeds: bool = True
@@ -206,6 +212,7 @@ class RobustnessConfig:
             from ..excitation.track import track_spectrum
 
             track_spectrum(self.ride_track)  # an unknown track is refused before the sweep, not in every sample
+        design_track_named(self.design_track)  # an unknown track or a bad file is refused here
         if not self.speeds_m_s:
             raise ExperimentError("give at least one speed")
         object.__setattr__(self, "speeds_m_s", tuple(as_speed(v) for v in self.speeds_m_s))
@@ -242,7 +249,8 @@ class RobustnessConfig:
                     "controllers": list(self.controllers), "speeds_m_s": list(self.speeds_m_s),
                     "design_speed_m_s": self.design_speed_m_s, "hardware": self.hardware.to_dict(),
                     "sampled": self.sampled, "eps_margin": self.eps_margin, "covariance": self.covariance,
-                    "ride_track": self.ride_track, "uncertainty": model.to_dict(), "vehicle": nominal.as_dict()}
+                    "ride_track": self.ride_track, "design_track": self.design_track, "uncertainty": model.to_dict(),
+                    "vehicle": nominal.as_dict()}
         return hashlib.sha256(json.dumps(relevant, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
 
@@ -543,7 +551,8 @@ def _abscissa(controller: Controller | None, name: str, vehicle: VehicleParamete
 
 
 def closed_loop_critical_speed(name: str, vehicle: VehicleParameters, hardware: Hardware,
-                               controller: Controller | None = None, scheduled: bool = False) -> dict[str, Any]:
+                               controller: Controller | None = None, scheduled: bool = False,
+                               design_track: TrackDesign | None = None) -> dict[str, Any]:
     """The lowest speed at which the closed loop loses stability, for ``controller`` kept fixed or,
     ``scheduled``, designed again at every speed of the search: a grid of
     :data:`CRITICAL_GRID_STEP_M_S` over :data:`CRITICAL_SEARCH_M_S`, then Brent's method (fixed) or a
@@ -557,12 +566,13 @@ def closed_loop_critical_speed(name: str, vehicle: VehicleParameters, hardware: 
     between), or why there is none: ``unstable_at_km_h`` (the lowest speed judged is unstable),
     ``stable_up_to_km_h`` (stable at every speed judged, up to this one) or ``design_fails_at_km_h``
     (no speed of the grid could be designed); and ``design_failures``, each ``{"speed_km_h", "error"}``
-    in the order met, apart from the critical speed."""
+    in the order met, apart from the critical speed. A scheduled design is made for ``design_track``
+    where its method can be (:func:`~railcar.studies.designs.design_controller`)."""
     low, high = CRITICAL_SEARCH_M_S
     failures: list[dict[str, Any]] = []
 
     def abscissa(speed: float) -> float:
-        design = design_controller(name, vehicle, speed, hardware) if scheduled else controller
+        design = design_controller(name, vehicle, speed, hardware, design_track) if scheduled else controller
         return _abscissa(design, name, vehicle, speed, hardware)
 
     def judged(speed: float) -> float | None:
@@ -816,7 +826,8 @@ class RobustnessResult:
         c = self.config
         return {"vehicle": self.vehicle.name, "uncertainty": self.model.to_dict(), "samples": c.samples,
                 "seed": c.seed, "method": c.method, "speeds_km_h": [m_s_to_kmh(v) for v in c.speeds_m_s],
-                "design_speed_km_h": m_s_to_kmh(c.design_speed_m_s), "hardware": c.hardware.to_dict(),
+                "design_speed_km_h": m_s_to_kmh(c.design_speed_m_s), "design_track": c.design_track,
+                "hardware": c.hardware.to_dict(),
                 "resumed_samples": self.resumed_samples,
                 "passive_critical_speed_km_h": self.critical_speeds.get("passive", {}).get("critical_speed_km_h"),
                 "controllers": [self.summary(name) for name in c.controllers]}
@@ -836,11 +847,12 @@ class _DesignContext:
     vehicle: VehicleParameters
     speed_m_s: float
     hardware: Hardware
+    design_track: TrackDesign | None = None
 
 
 def _design(context: _DesignContext, name: str) -> Controller | None:
     """One controller designed on the nominal vehicle at the design speed (a task)."""
-    return design_controller(name, context.vehicle, context.speed_m_s, context.hardware)
+    return design_controller(name, context.vehicle, context.speed_m_s, context.hardware, context.design_track)
 
 
 @dataclass(frozen=True)
@@ -873,7 +885,8 @@ def _run_stage(context: _StageContext, stage: _Stage) -> Any:
     if stage.kind == "fixed":
         return closed_loop_critical_speed(stage.name, context.nominal, hardware, controller)
     if stage.kind == "scheduled":
-        return closed_loop_critical_speed(stage.name, context.nominal, hardware, scheduled=True)
+        return closed_loop_critical_speed(stage.name, context.nominal, hardware, scheduled=True,
+                                          design_track=design_track_named(context.config.design_track))
     conicities, speeds = context.map_axes
     return stability_map(stage.name, controller, context.nominal, hardware, conicities, speeds)
 
@@ -926,7 +939,8 @@ def run_robustness(vehicle: VehicleParameters, config: RobustnessConfig | None =
         return run_tasks(function, context, tasks, config.workers, config.scheduler,
                          lambda: _where_kept(store, out_dir, resume))
 
-    designs = dict(on_workers(_design, _DesignContext(vehicle, config.design_speed_m_s, config.hardware),
+    designs = dict(on_workers(_design, _DesignContext(vehicle, config.design_speed_m_s, config.hardware,
+                                                                 design_track_named(config.design_track)),
                               config.controllers))
     controllers = {name: designs[k] for k, name in enumerate(config.controllers)}
     expected = [(name, m_s_to_kmh(speed)) for speed in config.speeds_m_s for name in config.controllers]

@@ -1,0 +1,71 @@
+"""``railcar robustness`` judges the designs the other commands make: for the track by default."""
+
+from __future__ import annotations
+
+import pytest
+
+import railcar
+from railcar.cli import main
+from railcar.cli.robustness import (
+    OTHER_DESIGN_SECONDS,
+    SCHEDULED_TRACK_SECONDS,
+    TRACK_DESIGN_SECONDS,
+    fixed_seconds,
+)
+from railcar.controllers.track_design import TrackDesign
+from railcar.errors import RailcarError
+from railcar.excitation.track import DEFAULT_TRACK
+from railcar.studies import robustness as robustness_study
+from railcar.studies.robustness import RobustnessConfig, run_robustness
+from tests.cli.refusals import refused
+
+
+def test_the_default_design_track_is_the_one_every_command_rides():
+    assert RobustnessConfig().design_track == DEFAULT_TRACK
+
+
+def test_an_unknown_design_track_is_refused_before_the_sweep(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(RailcarError, match="nowhere"):
+        RobustnessConfig(design_track="nowhere")
+    refused(capsys, tmp_path, ["robustness", "--samples", "2", "--design-track", "nowhere"], "nowhere")
+
+
+@pytest.mark.parametrize(("design_track", "expected"), [(DEFAULT_TRACK, TrackDesign), ("paper", type(None))])
+def test_the_designs_are_made_for_the_design_track(monkeypatch, design_track, expected):
+    seen = {}
+    real = robustness_study.design_controller
+
+    def recording(name, vehicle, speed, hardware, design=None):
+        seen[name] = design
+        return real(name, vehicle, speed, hardware, None)  # quick: the paper's design whatever asked
+
+    monkeypatch.setattr(robustness_study, "design_controller", recording)
+    config = RobustnessConfig(samples=1, controllers=("passive", "lqg@wheelset"), worst_case=False,
+                              critical_speeds=False, stability_map=False, design_track=design_track)
+    run_robustness(railcar.VehicleParameters.default(), config)
+    assert isinstance(seen["lqg@wheelset"], expected)
+    assert isinstance(seen["passive"], expected)  # told, though the passive car designs nothing
+
+
+def test_the_time_estimate_counts_the_design_for_the_track_and_its_schedule():
+    paper = RobustnessConfig(controllers=("lqg@wheelset",), design_track="paper")
+    track = RobustnessConfig(controllers=("lqg@wheelset",))
+    assert fixed_seconds(track) - fixed_seconds(paper) == pytest.approx(
+        TRACK_DESIGN_SECONDS - OTHER_DESIGN_SECONDS + SCHEDULED_TRACK_SECONDS)
+    skyhook = RobustnessConfig(controllers=("skyhook@wheelset",))  # cannot be designed for a track
+    assert fixed_seconds(skyhook) == fixed_seconds(RobustnessConfig(controllers=("skyhook@wheelset",),
+                                                                    design_track="paper"))
+
+
+def test_the_cli_passes_the_design_track(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    given = {}
+
+    def started(vehicle, config, *args, **kwargs):
+        given["design_track"] = config.design_track
+        raise RailcarError("stop here")
+
+    monkeypatch.setattr("railcar.cli.robustness.run_robustness", started)
+    assert main(["robustness", "--samples", "2", "--design-track", "paper", "--quiet"]) == 2
+    assert given["design_track"] == "paper"
