@@ -25,21 +25,23 @@ it does not.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import dataclasses
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import Any, ClassVar
 
 import numpy as np
 
 from ..disturbance_band import DISTURBANCE_BANDWIDTH_HZ
 from ..dynamics.plant import SIGNAL_UNITS
-from ..errors import DesignError
+from ..errors import DesignError, NoFeasibleDesignError
 from ..lti import Plant, StateSpaceRealization
-from ..units import as_positive, shown
+from ..units import as_integer, as_positive, shown
 from .base import check_plant
 from .realised import RealisedController
+from .robust_cars import design_cars, stable_on
 from .sampled import DigitalImplementation, sensor_noise_levels
-from .track_design import TrackDesign, design_for_track
+from .track_design import TrackDesign, design_for_track, track_figures, track_generalised_plant
 
 __all__ = ["ENGINEERING_UNITS", "LQGDesigner", "engineering_scales", "estimator_noise"]
 
@@ -53,6 +55,9 @@ DEFAULT_FORCE_SCALE_N = 10.0e3
 DEFAULT_DISTURBANCE_RMS_N = 1.5e3
 #: The interval of the sensor noise's samples without an implementation (the default one's), s.
 DEFAULT_SAMPLE_TIME_S = 1.0e-3
+#: The designs a design over uncertain cars chooses among: (the estimator's model-error force, N rms;
+#: the wheelsets' relative-displacement scale, m), the default design's first.
+ROBUST_CANDIDATES = tuple((force, scale) for force in (1.5e3, 0.5e3, 4.0e3, 10.0e3) for scale in (2.0e-3, 1.0e-3))
 #: Performance outputs the regulator weighs, with their scale.
 REGULATED = ("y_1", "y_2", "y_3", "y_4", "car_lateral_acceleration")
 #: SI value of the engineering unit a signal of each SI unit is counted in for the Riccati equations
@@ -123,6 +128,10 @@ class LQGDesigner:
     #: a design for the track instead (:mod:`railcar.controllers.track_design`): H2 on the car on that
     #: track, for the implementation's noise, delay and force limit; the weights above then do not apply
     design_track: TrackDesign | None = None
+    #: with a design track, the design must also be stable, sampled, on this many seeded uncertain cars
+    #: (:mod:`railcar.controllers.robust_cars`): the best-riding of :data:`ROBUST_CANDIDATES` that is
+    #: stable on them all
+    robust_cars: int = 0
 
     def __post_init__(self) -> None:
         self._check_settings()
@@ -139,6 +148,9 @@ class LQGDesigner:
         if self.implementation is not None and not isinstance(self.implementation, DigitalImplementation):
             raise DesignError(f"implementation must be a DigitalImplementation or None, got "
                               f"{shown(self.implementation)}")
+        self.robust_cars = as_integer("robust design cars", self.robust_cars, minimum=0, error=DesignError)
+        if self.robust_cars and self.design_track is None:
+            raise DesignError("a design over uncertain cars is a design for a track: give design_track too")
 
     def _weights(self, plant: Plant) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         names = tuple(getattr(plant, "performance_names", ()))
@@ -164,8 +176,53 @@ class LQGDesigner:
         implementation = self.implementation or DigitalImplementation()
         noise_rms, interval_s = estimator_noise(plant, self.implementation, self.sensor_noise_rms, self.sample_time_s)
         input_delay_s = (implementation.delay_samples + 0.5) * implementation.sample_time
-        return design_for_track(plant, self.design_track, noise_rms, interval_s, input_delay_s,
-                                implementation.force_limit_n, self.name)
+
+        def design(track: TrackDesign) -> RealisedController:
+            return design_for_track(plant, track, noise_rms, interval_s, input_delay_s,
+                                    implementation.force_limit_n, self.name)
+
+        if not self.robust_cars:
+            return design(self.design_track)
+        return self._robust_design(plant, design, implementation, noise_rms, interval_s, input_delay_s)
+
+    def _robust_design(self, plant: Plant, design: Callable[[TrackDesign], RealisedController],
+                       implementation: DigitalImplementation, noise_rms: np.ndarray, interval_s: float,
+                       input_delay_s: float) -> RealisedController:
+        """The design over :attr:`robust_cars` cars: each of :data:`ROBUST_CANDIDATES` (the model-error
+        force of the estimator and the wheelsets' relative-displacement scale: what trades the nominal
+        ride for robustness) designed for the track, kept when its sampled loop decays on every design
+        car, the best ride (the worst floor point's weighted rms on the design model) chosen;
+        :class:`~railcar.errors.NoFeasibleDesignError` with each candidate's count when none is kept."""
+        cars = design_cars(plant, self.robust_cars)
+        g = track_generalised_plant(plant, self.design_track, input_delay_s)
+        record: list[dict[str, Any]] = []
+        best: tuple[float, RealisedController] | None = None
+        for model_error_n, relative_m in ROBUST_CANDIDATES:
+            entry: dict[str, Any] = {"model_error_force_rms_n": model_error_n, "relative_displacement_scale_m":
+                                     relative_m}
+            record.append(entry)
+            track = dataclasses.replace(self.design_track, model_error_force_rms_n=model_error_n,
+                                        relative_displacement_scale_m=relative_m)
+            try:
+                candidate = design(track)
+            except DesignError as error:
+                entry["failed"] = str(error)
+                continue
+            entry["stable_design_cars"] = stable_on(candidate, implementation, cars)
+            figures = track_figures(g, candidate.realization, noise_rms, interval_s)
+            entry["design_wd_rms_m_s2"] = figures.floor_weighted_rms_m_s2 if figures is not None else None
+            if entry["stable_design_cars"] == len(cars) and figures is not None and (
+                    best is None or figures.floor_weighted_rms_m_s2 < best[0]):
+                best = (figures.floor_weighted_rms_m_s2, candidate)
+        counts = [e.get("stable_design_cars", 0) for e in record]
+        if best is None:
+            raise NoFeasibleDesignError(
+                f"no LQG design for the track is stable, sampled, on all {len(cars)} design cars: "
+                f"{len(record)} candidates (model-error force, relative-displacement scale), the best stable on "
+                f"{max(counts)}", record)
+        chosen = best[1]
+        search = {"robust_cars": len(cars), "candidates": record}
+        return dataclasses.replace(chosen, design=chosen.design | {"robust_search": search})
 
     def design(self, plant: Plant) -> RealisedController:
         import control
