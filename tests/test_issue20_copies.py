@@ -115,7 +115,7 @@ def test_the_nonlinear_span_is_time_grid_when_the_duration_is_whole_steps():
 
 # --------------------------------------------------------------------------- c. one command body
 COMMANDS = {
-    "compare": (["compare", "--controllers", "passive", "--duration", "0.5"], "ComparisonConfig"),
+    "compare": (["compare", "--controllers", "passive", "--duration", "0.5", "--no-nonlinear"], "ComparisonConfig"),
     "ride": (["ride", "--controllers", "none", "--no-simulation"], "RideConfig"),
     "hunting": (["hunting", "--from", "290", "--to", "300", "--step", "10", "--controllers", "", "--no-ramp",
                  "--no-continuation", "--bisection", "0", "--settle", "0.5", "--measure", "0.5"], "HuntingConfig"),
@@ -179,7 +179,9 @@ def test_compare_prints_and_writes_what_the_library_gives(tmp_path):
     from railcar.output.comparison import COMPARISON_FILES
     from railcar.studies import ComparisonConfig, compare_controllers
 
-    result = compare_controllers(VEHICLE, ComparisonConfig(controllers=("passive",), duration_s=0.5))
+    # (the nonlinear ride's wall-clock run times differ from run to run; it is checked in
+    # tests/studies/test_compare_nonlinear.py)
+    result = compare_controllers(VEHICLE, ComparisonConfig(controllers=("passive",), duration_s=0.5, nonlinear=False))
     _command_writes_what_the_library_gives(tmp_path, "compare", result, write_comparison, COMPARISON_FILES)
 
 

@@ -24,7 +24,7 @@ ADDED = ("sampled_verdict", "sampled_decay_rate_per_s", "slowest_time_constant_s
 def test_compare_json_equals_the_figures_computed_directly(tmp_path, capsys, default_vehicle):
     out = tmp_path / "out"
     assert main(["compare", "--controllers", "passive,skyhook", "--sensors", "wheelset", "--duration", "2",
-                 "--json", "--out", str(out)]) == 0
+                 "--no-nonlinear", "--json", "--out", str(out)]) == 0
     data = json.loads(capsys.readouterr().out)
     assert sorted(p.name for p in out.iterdir()) == sorted(COMPARISON_FILES)
     entries = {entry["controller"]: entry for entry in data["controllers"]}

@@ -40,10 +40,11 @@ def test_compare_rides_the_tracks_of_ride_with_the_same_help(capsys):
 @pytest.fixture(scope="module")
 def compared(tmp_path_factory):
     """passive and LQG, designed for the track (the default) with the text and the files; and with
-    --design-track paper (JSON)."""
+    --design-track paper (JSON). The nonlinear rides: tests/cli/test_compare_nonlinear.py."""
     out = tmp_path_factory.mktemp("compare") / "out"
     runs = []
     for options in (["--out", str(out)], ["--design-track", "paper", "--json"]):
+        options = [*options, "--no-nonlinear"]
         stream = io.StringIO()
         with contextlib.redirect_stdout(stream):
             assert main([*COMPARE, *options]) == 0

@@ -1,6 +1,6 @@
 """The files of ``railcar compare``, written all or none: ``comparison.json``, ``comparison.md``
-(the tables: on the paper's disturbance and on the track) and three figures (trade-offs, controller
-gains, time histories). A figure computed without the force limit is marked
+(the tables: on the paper's disturbance, on the track, and on the track on the nonlinear car) and
+three figures (trade-offs, controller gains, time histories). A figure computed without the force limit is marked
 (:data:`railcar.studies.ride.NO_LIMIT_MARK`) and footnoted."""
 
 from __future__ import annotations
@@ -73,7 +73,10 @@ def comparison_markdown(result: ComparisonResult) -> str:
                  cell(data["continuous_delay_margin_s"], 1e3), cell(data["disk_margin"]),
                  cell(data["min_sample_rate_hz"])]
         lines.append(f"| {entry.case} | " + " | ".join(cells) + " |")
-    lines += ["", *_track_table(result), "", NO_LIMIT_NOTE]
+    lines += ["", *_track_table(result)]
+    if result.config.nonlinear:
+        lines += ["", *_nonlinear_table(result)]
+    lines += ["", NO_LIMIT_NOTE]
     lines += ["", "![trade-offs](figure_trade_off.png)", "", "![controller gains](figure_controllers.png)", "",
               "![time histories](figure_time.png)", ""]
     return "\n".join(lines)
@@ -109,6 +112,60 @@ def _track_table(result: ComparisonResult) -> list[str]:
                      f"| {cell(ride['wd_improvement_db'])} | {cell(ride['control_force_rms_n'], 1e-3)} "
                      f"| {cell(ride['force_limit_fraction'], 100.0)} "
                      f"| {cell(ride['car_lateral_acc_weighted_rms_m_s2'])} | {ride['note'] or ''} |")
+    return lines
+
+
+#: The mark of a ``Y / Q`` beyond Nadal's limit.
+BEYOND_NADAL = "!"
+
+
+def _y_over_q_cell(ride: dict) -> str:
+    """The largest ``Y / Q``, in bold and marked :data:`BEYOND_NADAL` beyond Nadal's limit."""
+    value = cell(ride["max_y_over_q"])
+    return f"**{value}{BEYOND_NADAL}**" if ride["beyond_nadal_limit"] else value
+
+
+def _nonlinear_table(result: ComparisonResult) -> list[str]:
+    """The ride of every case on the track on the nonlinear car through the hardware: the Wd
+    improvement over the passive car on the nonlinear car in the same run, Wz, the flange contact by
+    the contact law, the largest Y/Q against Nadal's limit, the rms force, the time at the force limit
+    and the run time; a failed run says why."""
+    data = result.to_dict()
+    c = result.config
+    passive = data["passive_nonlinear_ride"]
+    rides = [passive] + [e["nonlinear_ride"] for e in data["controllers"] if e.get("nonlinear_ride")]
+    ran = [ride for ride in rides if ride["ok"]]
+    nadal = f" (Nadal's limit {ran[0]['nadal_limit']:.2f})" if ran else ""
+    if passive["ok"]:
+        reference = (f"the passive car on the nonlinear car in the same run is the reference (Wd-weighted floor "
+                     f"acceleration {cell(passive['car_lateral_acc_weighted_rms_m_s2'])} m/s^2, in flange contact "
+                     f"{cell(passive['wheel_flange_contact_fraction'], 100.0)} % of the time, max Y/Q "
+                     f"{_y_over_q_cell(passive)} against Nadal's limit {cell(passive['nadal_limit'])}): Wd improvement "
+                     f"= 20 log10(Wd passive / Wd)")
+    else:
+        reference = f"the passive car's ride on the nonlinear car failed ({passive['error']}): no Wd improvement"
+    lines = [f"## On the nonlinear car: {data['track']}, {c.speed_m_s * 3.6:.0f} km/h, {c.nonlinear_duration_s:g} s",
+             "", f"The same seeded track on the nonlinear car (the contact law, creep saturation and the flange) "
+             f"through the same hardware; {reference}. Flange contact: the share of the time in flange contact by "
+             f"the contact law" + (f" ({ran[0]['wheel_flange_contact_rule']})" if ran else "")
+             + f". Y/Q: the largest lateral force over the static wheel load of any wheel; "
+             f"{BEYOND_NADAL} (in bold) beyond Nadal's flange-climbing limit. Run time: wall-clock.", "",
+             f"| controller | Wd improvement [dB] | Wz | flange contact [% of time] | max Y/Q{nadal} | force rms [kN] "
+             f"| time at force limit [%] | run time [s] | note |", "|---" * 9 + "|"]
+    for entry in data["controllers"]:
+        ride = entry.get("nonlinear_ride")
+        if not entry.get("designed"):
+            lines.append(f"| {entry['case']} | not designed |" + " |" * 7)
+            continue
+        if ride is None:
+            continue
+        if not ride["ok"]:
+            lines.append(f"| {entry['case']} |" + " |" * 6 + f" {cell(ride['run_time_s'])} | failed: {ride['error']} |")
+            continue
+        lines.append(f"| {entry['case']} | {cell(ride['wd_improvement_db'])} | {cell(ride['wz_lateral'])} "
+                     f"| {cell(ride['wheel_flange_contact_fraction'], 100.0)} | {_y_over_q_cell(ride)} "
+                     f"| {cell(ride['control_force_rms_n'], 1e-3)} | {cell(ride['force_limit_fraction'], 100.0)} "
+                     f"| {cell(ride['run_time_s'])} | |")
     return lines
 
 

@@ -21,14 +21,26 @@ methods that can be designed for a track are designed for ``design_track`` (defa
 the track ridden; ``paper``: the paper's force disturbance), and are judged as so designed on the
 paper's disturbance too. :data:`LIMIT_IGNORING_FIGURES` names the figures computed without the force
 limit (from the linear loop, continuous or sampled).
+
+And every case rides the same track (the same samples: :class:`SynthesisedTrack` synthesises it once
+for the study) on the nonlinear car (:func:`railcar.evaluation.nonlinear_ride.nonlinear_ride`: the
+contact law, creep saturation and flange, through the same hardware) for ``nonlinear_duration_s``
+(unless ``nonlinear`` is off): the Wd improvement in dB over the passive car on the nonlinear car in
+the same run (the passive car always rides, as the reference, listed or not), Wz, the flange contact
+by the contact law, the largest ``Y / Q`` against Nadal's limit, the rms force, the fraction of time
+at the limit and the run's wall-clock time; a run that fails or leaves the track is a
+:class:`~railcar.evaluation.nonlinear_ride.NonlinearRideFailure` saying why. The cases whose sampled
+loop is not stable do not ride, by the rule of the linear ride.
 """
 
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
+
+import numpy as np
 
 from ..controllers import CONTROLLERS, Controller, case_labels, controller_case, sampled_loop
 from ..controllers.base import MIN_DECAY_RATE_PER_S
@@ -38,6 +50,9 @@ from ..dynamics import PAPER_SPEED_M_S, build_plant
 from ..errors import ExperimentError, RailcarError
 from ..evaluation import DEFAULT_HARDWARE, Hardware, PracticalFigures, practical_figures
 from ..evaluation.hardware import LoopPerformance
+from ..evaluation.nonlinear_ride import NonlinearRide, NonlinearRideFailure, TrackAlignment, nonlinear_ride
+from ..excitation.track import DEFAULT_TRACK
+from ..lti import time_grid
 from ..units import as_non_negative, as_positive, as_speed, m_s_to_kmh
 from ..vehicle import VehicleParameters
 from .designs import DESIGN_FOR_RIDDEN, design_case, evaluation_plant, track_designed
@@ -53,8 +68,9 @@ from .ride import (
     wd_improvement_db,
 )
 
-__all__ = ["COMPARED", "LIMIT_IGNORING_FIGURES", "TRACK_RIDE_FIGURES", "ComparisonConfig", "ComparisonEntry",
-           "ComparisonResult", "compare_controllers"]
+__all__ = ["COMPARED", "DEFAULT_NONLINEAR_DURATION_S", "LIMIT_IGNORING_FIGURES", "TRACK_RIDE_FIGURES",
+           "ComparisonConfig", "ComparisonEntry", "ComparisonResult", "SynthesisedTrack", "compare_controllers",
+           "comparison_steps"]
 
 #: The cases ``railcar compare`` runs by default: every registered method on the paper's two layouts.
 COMPARED = case_labels(tuple(CONTROLLERS), ("wheelset", "bogie"))
@@ -75,7 +91,13 @@ LIMIT_IGNORING_FIGURES = ("stable", "sampled_verdict", "sampled_decay_rate_per_s
                           "continuous_stable", "spectral_radius", "noise_force_rms_n", "delay_margin_s",
                           "delay_margin_samples", "delay_margin_whole_samples", "continuous_delay_margin_s",
                           "disk_margin", "disk_phase_margin_deg", "loop_at_a_time", "min_sample_rate_hz",
-                          "rate_trade_off")
+                          "rate_trade_off", "nonlinear_ride.sampled_stable")
+#: The nonlinear ride's default length, s: after its 1 s of settling, one of EN 12299's 5 s windows
+#: (N_MV) and more. Its wall-clock cost, measured on this project's two loaded cores: about its
+#: simulated time with the nonlinear car in Python, 3.3 to 6.1 s for 10 s (passive, LQG, skyhook) with
+#: the compiled car; so 1 to 2 minutes on the 11 default cases and their passive reference. The
+#: nonlinear ride's own default (20 s, three windows) would double that.
+DEFAULT_NONLINEAR_DURATION_S = 10.0
 
 Progress = Callable[[int], object]
 
@@ -94,11 +116,14 @@ class ComparisonConfig:
     target_peak_displacement_m: float = 5.0e-3
     min_decay_rate_per_s: float = MIN_DECAY_RATE_PER_S
     #: the track every case rides (a name or file, :func:`railcar.studies.ride.track_source`) and for how long, s
-    track: str = "erri-low"
+    track: str = DEFAULT_TRACK
     track_duration_s: float = 60.0
     #: what the methods that can be designed for a track are designed for: ``ridden`` (``track``),
     #: ``paper`` (the paper's force disturbance) or a track's name or file
     design_track: str = DESIGN_FOR_RIDDEN
+    #: whether every case also rides the track on the nonlinear car, and for how long, s
+    nonlinear: bool = True
+    nonlinear_duration_s: float = DEFAULT_NONLINEAR_DURATION_S
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "speed_m_s", as_speed(self.speed_m_s))
@@ -108,6 +133,10 @@ class ComparisonConfig:
         object.__setattr__(self, "controllers", case_labels(self.controllers))
         object.__setattr__(self, "track_duration_s", as_positive("track duration", self.track_duration_s, "s",
                                                                  ExperimentError))
+        if not isinstance(self.nonlinear, bool):
+            raise ExperimentError(f"nonlinear must be True or False, got {self.nonlinear!r}")
+        object.__setattr__(self, "nonlinear_duration_s", as_positive(
+            "nonlinear ride duration", self.nonlinear_duration_s, "s", ExperimentError))
         track_source(self.track)  # an unknown track or a bad file is refused here, and so is the design track:
         _ = self.ride
 
@@ -134,6 +163,10 @@ class ComparisonEntry:
     designed_for: str | None = None
     #: its ride on the track (:data:`TRACK_RIDE_FIGURES`)
     track_ride: dict[str, Any] = field(default_factory=dict)
+    #: its ride on the track on the nonlinear car (``None``: not ridden, ``ComparisonConfig.nonlinear``
+    #: off), and its Wd improvement over the passive car's on the nonlinear car in the same run, dB
+    nonlinear_ride: NonlinearRide | NonlinearRideFailure | None = field(default=None, repr=False)
+    nonlinear_wd_improvement_db: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
         base = {"case": self.case, "controller": self.controller_name, "layout": self.layout,
@@ -166,7 +199,20 @@ class ComparisonEntry:
             "note": f.note,
             "rate_trade_off": self.rate_trade_off,
             "track_ride": self.track_ride,
+            "nonlinear_ride": _nonlinear_dict(self.nonlinear_ride, self.nonlinear_wd_improvement_db),
         }
+
+
+def _nonlinear_dict(ride: NonlinearRide | NonlinearRideFailure | None, wd_improvement_db: float | None = None
+                    ) -> dict[str, Any] | None:
+    """A nonlinear ride in the JSON: its figures (or why it failed, ``ok`` false), its Wd improvement
+    over the passive car on the nonlinear car in dB and whether its ``Y / Q`` is beyond Nadal's limit."""
+    if ride is None:
+        return None
+    if isinstance(ride, NonlinearRideFailure):
+        return {"ok": False} | ride.to_dict()
+    return {"ok": True} | ride.to_dict() | {"wd_improvement_db": wd_improvement_db,
+                                           "beyond_nadal_limit": ride.max_y_over_q > ride.nadal_limit}
 
 
 @dataclass(frozen=True)
@@ -178,6 +224,9 @@ class ComparisonResult:
     #: the track's name and the passive car's ride on it (the reference of the dB)
     track_name: str = ""
     passive_track_ride: dict[str, Any] = field(default_factory=dict)
+    #: the passive car's ride on the track on the nonlinear car (the reference of the nonlinear dB;
+    #: ``None`` with ``config.nonlinear`` off)
+    passive_nonlinear_ride: NonlinearRide | NonlinearRideFailure | None = None
 
     @property
     def layouts(self) -> tuple[str, ...]:
@@ -197,6 +246,9 @@ class ComparisonResult:
                 "min_decay_rate_per_s": self.config.min_decay_rate_per_s,
                 "track": self.track_name, "track_duration_s": self.config.track_duration_s,
                 "design_track": self.config.design_track, "passive_track_ride": self.passive_track_ride,
+                "nonlinear": self.config.nonlinear, "nonlinear_duration_s": self.config.nonlinear_duration_s,
+                "passive_nonlinear_ride": _nonlinear_dict(self.passive_nonlinear_ride, 0.0 if isinstance(
+                    self.passive_nonlinear_ride, NonlinearRide) else None),
                 "controllers": [entry.to_dict() for entry in self.entries],
                 "noise_trade_off": self.noise_trade_off,
                 "figures_ignoring_force_limit": [f"controllers[].{name}" for name in LIMIT_IGNORING_FIGURES]
@@ -224,6 +276,67 @@ def rate_trade_off(controller: Controller, plant: Any, hardware: Hardware,
     return points
 
 
+class SynthesisedTrack:
+    """The track ridden, synthesised once for a study: ``wheelset_signals`` (of
+    :class:`~railcar.excitation.track.TrackIrregularity` or
+    :class:`~railcar.excitation.track.MeasuredTrack`) on an even grid from 0 is synthesised once per
+    step, speed, delays and derivative, on the grid of ``longest_s`` (the longest ride of the study)
+    or the one asked if longer, and each ride takes the start of it: ``dt * arange(n)`` is the first
+    ``n`` points of any longer such grid (:func:`railcar.lti.time_grid`). So the linear and the
+    nonlinear rides, of the passive car and of every controller, take the same samples of one
+    synthesis. Any other time is synthesised as asked. Held by the study, not globally: it goes with
+    it. ``syntheses`` counts the track's syntheses."""
+
+    def __init__(self, track: TrackAlignment, longest_s: float = 0.0) -> None:
+        self.track = track
+        self.longest_s = longest_s
+        self.syntheses = 0
+        self._grids: dict[tuple[float, float, tuple[float, ...], int], tuple[np.ndarray, np.ndarray]] = {}
+
+    def _synthesis(self, time: np.ndarray, speed_m_s: float, delays_s: Sequence[float], derivative: int
+                   ) -> np.ndarray:
+        self.syntheses += 1
+        return np.asarray(self.track.wheelset_signals(time, speed_m_s, delays_s, derivative), dtype=float)
+
+    def wheelset_signals(self, time_s: np.ndarray, speed_m_s: float, delays_s: Sequence[float],
+                         derivative: int = 0) -> np.ndarray:
+        """The track's ``wheelset_signals(time_s, speed_m_s, delays_s, derivative)``, from the stored
+        synthesis when ``time_s`` is the start of one (class docstring)."""
+        time = np.asarray(time_s, dtype=float)
+        if not (time.ndim == 1 and time.size > 1 and time[0] == 0.0):
+            return self._synthesis(time, speed_m_s, delays_s, derivative)
+        key = (float(time[1]), float(speed_m_s), tuple(float(d) for d in delays_s), int(derivative))
+        stored = self._grids.get(key)
+        if stored is None or stored[0].size < time.size or not np.array_equal(stored[0][:time.size], time):
+            grid = time_grid(self.longest_s, key[0]) if self.longest_s > time[-1] else time
+            if grid.size < time.size or not np.array_equal(grid[:time.size], time):
+                grid = time
+            stored = (grid, self._synthesis(grid, speed_m_s, delays_s, derivative))
+            self._grids[key] = stored
+        return stored[1][:time.size].copy()
+
+
+def _nonlinear(controller: Controller | None, vehicle: VehicleParameters, track: SynthesisedTrack,
+               config: ComparisonConfig) -> NonlinearRide | NonlinearRideFailure:
+    """One case's ride on the nonlinear car (``None``: the passive car); an argument the nonlinear
+    ride cannot use is this case's failure, not the comparison's."""
+    try:
+        return nonlinear_ride(controller, vehicle, config.speed_m_s, track, config.hardware,
+                              config.nonlinear_duration_s, config.ride.flange_clearance_m)
+    except RailcarError as error:
+        return NonlinearRideFailure("passive" if controller is None else controller.name, config.speed_m_s,
+                                    f"no nonlinear ride: {error}", 0.0)
+
+
+def _nonlinear_db(passive: NonlinearRide | NonlinearRideFailure | None,
+                  ride: NonlinearRide | NonlinearRideFailure | None) -> float | None:
+    """The Wd improvement of ``ride`` over the passive car's on the nonlinear car, dB (``None`` when
+    either did not ride)."""
+    if not (isinstance(passive, NonlinearRide) and isinstance(ride, NonlinearRide)):
+        return None
+    return wd_improvement_db(passive.car_lateral_acc_weighted_rms_m_s2, ride.car_lateral_acc_weighted_rms_m_s2)
+
+
 def _track_ride(simulation: RideSimulation | SimulationFailure | None, passive_wd_m_s2: float | None,
                 note: str = "") -> dict[str, Any]:
     """A row's ``track_ride``: every one of :data:`TRACK_RIDE_FIGURES` (``None`` where there is none)."""
@@ -240,13 +353,15 @@ def _track_ride(simulation: RideSimulation | SimulationFailure | None, passive_w
 def compare_controllers(vehicle: VehicleParameters, config: ComparisonConfig | None = None,
                         progress: Progress | None = None) -> ComparisonResult:
     """Design and judge every controller of ``config`` on every layout, and ride each on the track
-    (module docstring); ``progress(1)`` after the passive car's ride and after each controller's
-    design and its ride."""
+    and on the nonlinear car (module docstring); ``progress(1)`` after the passive car's ride and its
+    nonlinear ride, and after each controller's design, its ride and its nonlinear ride
+    (:func:`comparison_steps`)."""
     config = config or ComparisonConfig()
     hardware = config.hardware
     ride = config.ride
     spectrum, measured = track_source(ride.track)
-    track = ride_track(ride, spectrum, measured)
+    longest = max(config.track_duration_s, config.nonlinear_duration_s if config.nonlinear else 0.0)
+    track = SynthesisedTrack(ride_track(ride, spectrum, measured), longest)
     wanted = any(track_designed(label) for label in config.controllers)
     design_track = design_track_of(ride, spectrum, measured) if wanted else None
     passive_run, _ = simulate_ride(None, evaluation_plant("passive", vehicle, config.speed_m_s, hardware), track, ride)
@@ -254,6 +369,10 @@ def compare_controllers(vehicle: VehicleParameters, config: ComparisonConfig | N
     passive_track_ride = _track_ride(passive_run, passive_wd)
     if progress is not None:
         progress(1)
+    passive_nonlinear = _nonlinear(None, vehicle, track, config) if config.nonlinear else None
+    if progress is not None and config.nonlinear:
+        progress(1)
+    case_steps = _CASE_STEPS + (1 if config.nonlinear else 0)
     entries: list[ComparisonEntry] = []
     noise_trade_off: dict[str, list[dict[str, Any]]] = {}
     for label in config.controllers:
@@ -266,7 +385,7 @@ def compare_controllers(vehicle: VehicleParameters, config: ComparisonConfig | N
         except RailcarError as error:
             entries.append(ComparisonEntry(label, name, layout, None, None, error=str(error), designed_for=target))
             if progress is not None:
-                progress(2)
+                progress(case_steps)
             continue
         figures = practical_figures(controller, hardware, plant=actuated, duration_s=config.duration_s,
                                     seed=config.seed, target_peak_displacement_m=config.target_peak_displacement_m,
@@ -288,14 +407,33 @@ def compare_controllers(vehicle: VehicleParameters, config: ComparisonConfig | N
             track_ride = _track_ride(simulation, passive_wd)
         else:
             track_ride = _track_ride(None, passive_wd, f"no ride: the sampled loop is {figures.sampled_verdict}")
-        entries.append(ComparisonEntry(label, name, layout, controller, figures, trade_off, designed_for=target,
-                                       track_ride=track_ride))
         if progress is not None:
             progress(1)
+        nonlinear: NonlinearRide | NonlinearRideFailure | None = None
+        if config.nonlinear:
+            if not case.entry.measures:  # the passive car: the reference run itself
+                nonlinear = passive_nonlinear
+            elif figures.sampled_verdict == STABLE:  # the rule of the linear ride
+                nonlinear = _nonlinear(controller, vehicle, track, config)
+            else:
+                nonlinear = NonlinearRideFailure(controller.name, config.speed_m_s,
+                                                 f"no ride: the sampled loop is {figures.sampled_verdict}", 0.0)
+            if progress is not None:
+                progress(1)
+        entries.append(ComparisonEntry(label, name, layout, controller, figures, trade_off, designed_for=target,
+                                       track_ride=track_ride, nonlinear_ride=nonlinear,
+                                       nonlinear_wd_improvement_db=_nonlinear_db(passive_nonlinear, nonlinear)))
     return ComparisonResult(config, vehicle, entries, noise_trade_off,
-                            spectrum.name if spectrum is not None else measured.name, passive_track_ride)
+                            spectrum.name if spectrum is not None else measured.name, passive_track_ride,
+                            passive_nonlinear)
+
+
+#: The steps of one case: its design, its ride on the track (and its nonlinear ride, when asked for).
+_CASE_STEPS = 2
 
 
 def comparison_steps(config: ComparisonConfig) -> int:
-    """The passive car's ride on the track, then each case's design and its ride."""
-    return 1 + 2 * len(config.controllers)
+    """The passive car's ride on the track (and on the nonlinear car), then each case's design, its
+    ride (and its nonlinear ride): the ``progress`` steps of :func:`compare_controllers`."""
+    rides = 2 if config.nonlinear else 1
+    return rides + (_CASE_STEPS + rides - 1) * len(config.controllers)
