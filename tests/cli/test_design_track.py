@@ -68,3 +68,13 @@ def test_paper_and_the_default_give_different_lqg_controllers_and_say_so(tmp_pat
         for matrix in "ABCD":
             assert np.array_equal(np.array(data[matrix]), getattr(designed.realization, matrix)), matrix
         assert data["sample_rate_hz"] == implementation.sample_rate_hz  # exported as built
+
+
+def test_robust_cars_are_refused_for_a_method_that_cannot_and_without_a_track(tmp_path, capsys, monkeypatch):
+    from tests.cli.refusals import refused
+
+    monkeypatch.chdir(tmp_path)
+    refused(capsys, tmp_path, ["design", "--controllers", "skyhook", "--robust-cars", "3"],
+            "--robust-cars does not apply to the skyhook controller")
+    refused(capsys, tmp_path, ["design", "--controllers", "lqg", "--design-track", "paper", "--robust-cars", "3"],
+            "design_track")

@@ -8,6 +8,7 @@ import railcar
 from railcar.cli import main
 from railcar.cli.robustness import (
     OTHER_DESIGN_SECONDS,
+    ROBUST_DESIGN_SECONDS,
     SCHEDULED_TRACK_SECONDS,
     TRACK_DESIGN_SECONDS,
     fixed_seconds,
@@ -36,7 +37,7 @@ def test_the_designs_are_made_for_the_design_track(monkeypatch, design_track, ex
     seen = {}
     real = robustness_study.design_controller
 
-    def recording(name, vehicle, speed, hardware, design=None):
+    def recording(name, vehicle, speed, hardware, design=None, robust_cars=0):
         seen[name] = design
         return real(name, vehicle, speed, hardware, None)  # quick: the paper's design whatever asked
 
@@ -69,3 +70,33 @@ def test_the_cli_passes_the_design_track(tmp_path, capsys, monkeypatch):
     monkeypatch.setattr("railcar.cli.robustness.run_robustness", started)
     assert main(["robustness", "--samples", "2", "--design-track", "paper", "--quiet"]) == 2
     assert given["design_track"] == "paper"
+
+
+# --------------------------------------------------------------------------- designs over uncertain cars
+def test_designs_over_cars_are_refused_with_the_speed_search_and_for_a_method_that_cannot(tmp_path, capsys,
+                                                                                         monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(RailcarError, match="--no-speed-search"):
+        RobustnessConfig(robust_cars=3)
+    refused(capsys, tmp_path, ["robustness", "--samples", "2", "--robust-cars", "3"], "--no-speed-search")
+    with pytest.raises(RailcarError, match="cannot be designed over uncertain cars"):
+        robustness_study.design_controller("skyhook@wheelset", railcar.VehicleParameters.default(), 300 / 3.6,
+                                           robustness_study.DEFAULT_HARDWARE, None, 3)
+
+
+def test_the_designs_are_made_over_the_cars_asked_for(monkeypatch):
+    seen = {}
+
+    def recording(name, vehicle, speed, hardware, design=None, robust_cars=0):
+        seen[name] = robust_cars
+        raise RailcarError("stop here")
+
+    monkeypatch.setattr(robustness_study, "design_controller", recording)
+    config = RobustnessConfig(samples=1, controllers=("lqg@wheelset",), worst_case=False, critical_speeds=False,
+                              stability_map=False, robust_cars=4)
+    with pytest.raises(RailcarError, match="stop here"):
+        run_robustness(railcar.VehicleParameters.default(), config)
+    assert seen == {"lqg@wheelset": 4}
+    without = RobustnessConfig(controllers=("lqg@wheelset",), critical_speeds=False)
+    over = RobustnessConfig(controllers=("lqg@wheelset",), critical_speeds=False, robust_cars=4)
+    assert fixed_seconds(over) - fixed_seconds(without) == pytest.approx(ROBUST_DESIGN_SECONDS)

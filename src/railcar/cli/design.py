@@ -136,6 +136,10 @@ def _describe(data: dict[str, Any]) -> list[str]:
 @click.option("--format", "file_format", type=click.Choice(EXPORT_FORMATS), default=DEFAULT_CONTROLLER_FORMAT,
               show_default=True)
 @design_track_option(DEFAULT_TRACK, ridden=False)
+@click.option("--robust-cars", type=int, default=None, metavar="N",
+              help="design over N seeded uncertain cars (the default uncertainty model, seed 1; railcar "
+                   "robustness judges on seed 0): stable, sampled, on every one (lqg for a track, "
+                   "sliding-manifold-constrained)")
 @hardware_options
 @click.option("--hardware", "check_hardware", is_flag=True, default=False,
               help="judge the design on real hardware (the defaults of the hardware options)")
@@ -144,7 +148,8 @@ def _describe(data: dict[str, Any]) -> list[str]:
 def design(method: str, speed: float | None, sensors: str | None, signals: str | None, eps: float | None,
            nu: int | None, rho: int | None, sliding_poles: str | None, boundary_layer: str | None,
            proceed: bool | None, export_path: str | None, file_format: str, design_track: str | None,
-           check_hardware: bool, vehicle_source: str | None, as_json: bool, **hardware: object) -> None:
+           robust_cars: int | None, check_hardware: bool, vehicle_source: str | None, as_json: bool,
+           **hardware: object) -> None:
     """Design a controller (by default the paper's sliding-manifold output feedback, Theorem 1).
 
     With any hardware option (or --hardware) the design is judged on the sampled loop with the
@@ -177,7 +182,8 @@ def design(method: str, speed: float | None, sensors: str | None, signals: str |
     on_actuators = constraints is not None and (actuator_given or case.entry.with_actuators)
     design_plant = constraints.plant(plant) if on_actuators else plant
     settings = {"eps": eps, "nu": nu, "rho": rho, "sliding_poles": _parse_poles(sliding_poles),
-                "boundary_layer": boundary_layer, "proceed": proceed, "design_track": track}
+                "boundary_layer": boundary_layer, "proceed": proceed, "design_track": track,
+                "robust_cars": robust_cars}
     designer = _designer(case.entry, given(settings), constraints)
     controller = _recording(designer.design(design_plant), target)
     data = controller.to_dict() | ({"designed_for": target} if target is not None else {})

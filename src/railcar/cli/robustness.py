@@ -81,6 +81,9 @@ STAGE_SECONDS = {"worst_case": 4.0, "critical_speeds": 1.2, "stability_map": 0.8
 #: the force budget above 344 km/h).
 TRACK_DESIGN_SECONDS = 5.0
 SCHEDULED_TRACK_SECONDS = 200.0
+#: A design over uncertain cars (``--robust-cars``), s: LQG's eight candidates each designed and judged
+#: on the cars, measured as :data:`ROW_SECONDS` (17 to 31 s on 5 and 10 cars), rounded up.
+ROBUST_DESIGN_SECONDS = 40.0
 
 
 def _method(label: str) -> str:
@@ -101,7 +104,8 @@ def fixed_seconds(config: RobustnessConfig) -> float:
     """Computing time of what does not grow with the samples, s: each controller's design
     (:data:`DESIGN_SECONDS`; :data:`TRACK_DESIGN_SECONDS` for a design for the track) and the stages
     after the samples it runs (:data:`STAGE_SECONDS`; :data:`SCHEDULED_TRACK_SECONDS` for the scheduled
-    critical speed of a design for the track)."""
+    critical speed of a design for the track; :data:`ROBUST_DESIGN_SECONDS` for a design over
+    uncertain cars)."""
     from ..controllers import controller_case
     from ..studies.designs import DESIGN_FOR_PAPER, track_designed
 
@@ -113,6 +117,8 @@ def fixed_seconds(config: RobustnessConfig) -> float:
         total += stages
         if for_track and config.critical_speeds and controller_case(label).entry.schedulable:
             total += SCHEDULED_TRACK_SECONDS
+        if config.robust_cars and controller_case(label).entry.measures:
+            total += ROBUST_DESIGN_SECONDS
     return total
 
 
@@ -227,6 +233,9 @@ def _warn_failed(result: RobustnessResult, config: RobustnessConfig) -> None:
 @click.option("--ride", "ride_track", default=None, metavar="TRACK",
               help=f"also ride each vehicle on this track ({track_names_text(files=False)})")
 @design_track_option(DEFAULT_TRACK, ridden=False)
+@click.option("--robust-cars", type=int, default=None, metavar="N",
+              help="design each controller over N seeded uncertain cars (seed 1, not the sweep's; lqg for a "
+                   "track, sliding-manifold-constrained; with --no-speed-search)")
 @click.option("--no-worst-case", is_flag=True, default=False, help="skip the worst-case search")
 @click.option("--corners", type=int, default=None, help=f"corners the worst-case search tries  "
               f"[default: {DEFAULTS.corners}]")
@@ -246,9 +255,10 @@ def _warn_failed(result: RobustnessResult, config: RobustnessConfig) -> None:
 @json_option
 def robustness(samples: int | None, uncertainty: str | None, method: str | None, controllers: str | None,
                sensors: str | None, speed: float | None, speeds: str | None, ride_track: str | None,
-               design_track: str | None, no_worst_case: bool, corners: int | None, no_speed_search: bool,
-               workers: int | None, scheduler: str | None, seed: int | None, out_dir: str | None, resume: bool,
-               max_hours: float | None, vehicle_source: str | None, as_json: bool, **hardware: object) -> None:
+               design_track: str | None, robust_cars: int | None, no_worst_case: bool, corners: int | None,
+               no_speed_search: bool, workers: int | None, scheduler: str | None, seed: int | None,
+               out_dir: str | None, resume: bool, max_hours: float | None, vehicle_source: str | None,
+               as_json: bool, **hardware: object) -> None:
     """Fixed controllers (designed on the nominal vehicle) over uncertain vehicles: stability, sampled
     loop, eps_0, H2 figures, worst case, closed-loop critical speeds."""
     if resume and out_dir is None:
@@ -274,7 +284,8 @@ def robustness(samples: int | None, uncertainty: str | None, method: str | None,
         "samples": samples, "uncertainty": uncertainty, "method": method, "seed": seed,
         "controllers": cases_from_options(controllers, sensors, DEFAULT_ROBUSTNESS_CONTROLLERS),
         "design_speed_m_s": main, "speeds_m_s": speed_list(main, speeds),
-        "ride_track": ride_track, "design_track": design_track, "worst_case": not no_worst_case, "corners": corners,
+        "ride_track": ride_track, "design_track": design_track, "robust_cars": robust_cars,
+        "worst_case": not no_worst_case, "corners": corners,
         "critical_speeds": not no_speed_search, "stability_map": not no_speed_search,
         "workers": workers, "scheduler": scheduler,
         "hardware": hardware_from_options({key: hardware[key] for key in HARDWARE_OPTIONS}),

@@ -15,18 +15,31 @@ from ..controllers import Controller, ControllerCase, controller_case
 from ..controllers.track_design import TrackDesign
 from ..dynamics import build_plant
 from ..dynamics.plant import RailcarPlant
+from ..errors import DesignError
 from ..evaluation import Hardware
 from ..evaluation.comfort import WEIGHTINGS
 from ..excitation.track import DEFAULT_BAND_WAVELENGTHS_M, MeasuredTrack, TrackSpectrum, shaping_filter
 from ..vehicle import VehicleParameters
 
-__all__ = ["DESIGN_FOR_PAPER", "DESIGN_FOR_RIDDEN", "DESIGN_TRACK_SETTING", "design_case", "design_controller",
-           "evaluation_plant", "track_design", "track_designed"]
+__all__ = [
+    "DESIGN_FOR_PAPER",
+    "DESIGN_FOR_RIDDEN",
+    "DESIGN_TRACK_SETTING",
+    "ROBUST_CARS_SETTING",
+    "design_case",
+    "design_controller",
+    "evaluation_plant",
+    "robust_methods",
+    "track_design",
+    "track_designed",
+]
 
 #: The designer setting that takes a :class:`~railcar.controllers.track_design.TrackDesign`: a method
 #: whose designer has it is designed for the track when a study is given one; the others are designed
 #: for the paper's force disturbance as before, and say so (:func:`track_designed`).
 DESIGN_TRACK_SETTING = "design_track"
+#: The designer setting that designs over that many seeded uncertain cars.
+ROBUST_CARS_SETTING = "robust_cars"
 #: What a study's ``design_track`` may say besides a track's name or file: the paper's force
 #: disturbance (Section 4), or the track the study rides.
 DESIGN_FOR_PAPER = "paper"
@@ -61,19 +74,34 @@ def evaluation_plant(name: str | ControllerCase, vehicle: VehicleParameters, spe
 
 
 def design_case(name: str | ControllerCase, vehicle: VehicleParameters, speed_m_s: float, hardware: Hardware,
-                design_track: TrackDesign | None = None) -> Controller:
+                design_track: TrackDesign | None = None, robust_cars: int = 0) -> Controller:
     """The controller of case ``name`` designed for ``vehicle`` at ``speed_m_s`` on ``hardware``
     (the passive car's is :class:`~railcar.controllers.PassiveController`); with ``design_track``,
-    a method that can (:func:`track_designed`) is designed for that track."""
+    a method that can (:func:`track_designed`) is designed for that track; with ``robust_cars`` N > 0,
+    over N seeded uncertain cars (:mod:`railcar.controllers.robust_cars`), which a method that cannot
+    refuses (:class:`~railcar.errors.DesignError`)."""
     case = _case(name)
     ideal = build_plant(vehicle, speed_m_s, case.layout)
     design_plant = hardware.plant(ideal) if case.entry.with_actuators else ideal
-    settings = {DESIGN_TRACK_SETTING: design_track} if design_track is not None and track_designed(case) else {}
+    settings: dict[str, object] = (
+        {DESIGN_TRACK_SETTING: design_track} if design_track is not None and track_designed(case) else {})
+    if robust_cars:
+        if ROBUST_CARS_SETTING not in case.entry.settings():
+            raise DesignError(f"the {case.method} controller cannot be designed over uncertain cars (robust cars "
+                              f"{robust_cars}); those that can: {', '.join(robust_methods())}")
+        settings[ROBUST_CARS_SETTING] = robust_cars
     return case.entry.designer(hardware, **settings).design(design_plant)
 
 
+def robust_methods() -> tuple[str, ...]:
+    """The methods of the registry that can be designed over uncertain cars."""
+    from ..controllers import CONTROLLERS
+
+    return tuple(name for name, entry in CONTROLLERS.items() if ROBUST_CARS_SETTING in entry.settings())
+
+
 def design_controller(name: str | ControllerCase, vehicle: VehicleParameters, speed_m_s: float, hardware: Hardware,
-                      design_track: TrackDesign | None = None) -> Controller | None:
+                      design_track: TrackDesign | None = None, robust_cars: int = 0) -> Controller | None:
     """:func:`design_case`, ``None`` for the passive car (a study then runs the bare plant)."""
     case = _case(name)
-    return design_case(case, vehicle, speed_m_s, hardware, design_track) if case.entry.measures else None
+    return design_case(case, vehicle, speed_m_s, hardware, design_track, robust_cars) if case.entry.measures else None

@@ -193,6 +193,10 @@ class RobustnessConfig:
     #: what the methods that can be designed for a track are designed for: a track's name or file, or
     #: ``paper`` (:func:`railcar.studies.ride.design_track_named`)
     design_track: str = DEFAULT_TRACK
+    #: design each controller over this many seeded uncertain cars (seed 1, not the sweep's:
+    #: :mod:`railcar.controllers.robust_cars`); not with the closed-loop critical speeds, whose
+    #: designs at every speed would each search over the cars
+    robust_cars: int = 0
     worst_case: bool = True
     corners: int = DEFAULT_CORNERS
     critical_speeds: bool = True
@@ -213,6 +217,10 @@ class RobustnessConfig:
 
             track_spectrum(self.ride_track)  # an unknown track is refused before the sweep, not in every sample
         design_track_named(self.design_track)  # an unknown track or a bad file is refused here
+        as_integer("robust design cars", self.robust_cars, minimum=0, error=ExperimentError)
+        if self.robust_cars and self.critical_speeds:
+            raise ExperimentError(f"designs over {self.robust_cars} uncertain cars are not designed again at every "
+                                  f"speed of the critical-speed search: give --no-speed-search too")
         if not self.speeds_m_s:
             raise ExperimentError("give at least one speed")
         object.__setattr__(self, "speeds_m_s", tuple(as_speed(v) for v in self.speeds_m_s))
@@ -249,7 +257,8 @@ class RobustnessConfig:
                     "controllers": list(self.controllers), "speeds_m_s": list(self.speeds_m_s),
                     "design_speed_m_s": self.design_speed_m_s, "hardware": self.hardware.to_dict(),
                     "sampled": self.sampled, "eps_margin": self.eps_margin, "covariance": self.covariance,
-                    "ride_track": self.ride_track, "design_track": self.design_track, "uncertainty": model.to_dict(),
+                    "ride_track": self.ride_track, "design_track": self.design_track, "robust_cars": self.robust_cars,
+                    "uncertainty": model.to_dict(),
                     "vehicle": nominal.as_dict()}
         return hashlib.sha256(json.dumps(relevant, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
@@ -827,7 +836,7 @@ class RobustnessResult:
         return {"vehicle": self.vehicle.name, "uncertainty": self.model.to_dict(), "samples": c.samples,
                 "seed": c.seed, "method": c.method, "speeds_km_h": [m_s_to_kmh(v) for v in c.speeds_m_s],
                 "design_speed_km_h": m_s_to_kmh(c.design_speed_m_s), "design_track": c.design_track,
-                "hardware": c.hardware.to_dict(),
+                "robust_cars": c.robust_cars, "hardware": c.hardware.to_dict(),
                 "resumed_samples": self.resumed_samples,
                 "passive_critical_speed_km_h": self.critical_speeds.get("passive", {}).get("critical_speed_km_h"),
                 "controllers": [self.summary(name) for name in c.controllers]}
@@ -848,11 +857,13 @@ class _DesignContext:
     speed_m_s: float
     hardware: Hardware
     design_track: TrackDesign | None = None
+    robust_cars: int = 0
 
 
 def _design(context: _DesignContext, name: str) -> Controller | None:
     """One controller designed on the nominal vehicle at the design speed (a task)."""
-    return design_controller(name, context.vehicle, context.speed_m_s, context.hardware, context.design_track)
+    return design_controller(name, context.vehicle, context.speed_m_s, context.hardware, context.design_track,
+                             context.robust_cars)
 
 
 @dataclass(frozen=True)
@@ -940,7 +951,8 @@ def run_robustness(vehicle: VehicleParameters, config: RobustnessConfig | None =
                          lambda: _where_kept(store, out_dir, resume))
 
     designs = dict(on_workers(_design, _DesignContext(vehicle, config.design_speed_m_s, config.hardware,
-                                                                 design_track_named(config.design_track)),
+                                                                 design_track_named(config.design_track),
+                                                                 config.robust_cars),
                               config.controllers))
     controllers = {name: designs[k] for k, name in enumerate(config.controllers)}
     expected = [(name, m_s_to_kmh(speed)) for speed in config.speeds_m_s for name in config.controllers]
