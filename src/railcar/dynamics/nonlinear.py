@@ -21,6 +21,7 @@ every evaluation, so that it may change with time (the ramp method).
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -116,9 +117,15 @@ class NonlinearCar:
     Every evaluation checks its arguments: a state of :attr:`n_states` finite numbers (``q`` and
     ``q_dot``: 17 each), a finite positive speed (m/s), 17 applied forces and 4 track positions (m),
     or it raises :class:`~railcar.errors.SimulationError` (:class:`~railcar.errors.SpeedError`) naming
-    the value."""
+    the value.
 
-    def __init__(self, vehicle: VehicleParameters) -> None:
+    ``compiled`` (the default, unless the environment variable ``RAILCAR_NUMBA`` is ``0``):
+    :meth:`rates`, :meth:`jacobian`, :meth:`rates_and_jacobian` and :meth:`wheel_rail_signals` run the
+    compiled kernel of :mod:`railcar.dynamics.kernel` (about a microsecond a call inside the compiled
+    integrators, a few from Python); ``compiled=False`` runs the numpy reference below (20 to 140 us),
+    which the tests compare the kernel with."""
+
+    def __init__(self, vehicle: VehicleParameters, *, compiled: bool | None = None) -> None:
         self.vehicle = check_vehicle(vehicle)
         self.contact = vehicle.contact
         model = assemble_lateral_model(vehicle)
@@ -158,6 +165,19 @@ class NonlinearCar:
         self._constants = (p.gamma, c.root_conicity - p.gamma, c.root_start, c.root_width, p.s, p.r, p.f_11, p.f_22,
                            1.0 / self._friction_limit, c.flange_clearance, c.flange_stiffness,
                            self._gravity_per_rho, p.F_u, c.creep_law == "linear")
+        #: the compiled kernel's arrays (:func:`railcar.dynamics.kernel.car_data`), None for the numpy reference
+        self.kernel: tuple | None = None
+        if compiled is None:
+            compiled = os.environ.get("RAILCAR_NUMBA", "1").strip() != "0"
+        if compiled:
+            from .kernel import car_data
+
+            self.kernel = car_data(self)
+
+    @property
+    def compiled(self) -> bool:
+        """Whether the evaluations run the compiled kernel (:mod:`railcar.dynamics.kernel`)."""
+        return self.kernel is not None
 
     # ------------------------------------------------------------------ the wheel-rail laws
     def _profile_laws(self, q: np.ndarray, q_dot: np.ndarray, speed: float, track: np.ndarray | None,
@@ -273,6 +293,13 @@ class NonlinearCar:
         x, speed_m_s, track = self._state(x), _speed(speed_m_s), self._track(track)
         if applied is not None:
             applied = self._dofs("applied generalised forces", applied)
+        if self.kernel is not None:
+            from .kernel import car_rates
+
+            rates = car_rates(self.kernel, x, speed_m_s, _NO_TRACK if track is None else track)
+            if applied is not None:
+                rates[N_DOF:2 * N_DOF] += self.inverse_mass * applied
+            return rates
         q, q_dot, z = x[:N_DOF], x[N_DOF:2 * N_DOF], x[2 * N_DOF:]
         series_force, stroke_rate, _ = self._series(q, z)
         force = (self._force_only(q, q_dot, speed_m_s, track) - self.stiffness @ q - self.damping @ q_dot
@@ -336,6 +363,10 @@ class NonlinearCar:
         the laws. The forces depend on the rates only through ``q_dot / v``, so
         ``d F / d v = -(d F / d q_dot) q_dot / v``."""
         x, speed_m_s, track = self._state(x), _speed(speed_m_s), self._track(track)
+        if self.kernel is not None:
+            from .kernel import car_rates_and_jacobian
+
+            return car_rates_and_jacobian(self.kernel, x, speed_m_s, _NO_TRACK if track is None else track)
         q, q_dot, z = x[:N_DOF], x[N_DOF:2 * N_DOF], x[2 * N_DOF:]
         law = self._laws(q, q_dot, speed_m_s, track)
         series_force, stroke_rate, slope = self._series(q, z)
@@ -379,7 +410,49 @@ class NonlinearCar:
     def jacobian(self, x: np.ndarray, speed_m_s: float, track: np.ndarray | None = None) -> np.ndarray:
         """``d x_dot / d x`` (:attr:`n_states` square) of :meth:`rates`, exact."""
         x, speed_m_s, track = self._state(x), _speed(speed_m_s), self._track(track)
+        if self.kernel is not None:
+            from .kernel import car_jacobian
+
+            return car_jacobian(self.kernel, x, speed_m_s, _NO_TRACK if track is None else track)
         q, q_dot, z = x[:N_DOF], x[N_DOF:2 * N_DOF], x[2 * N_DOF:]
         dF_dq, dF_dq_dot = self._law_jacobian(self._laws(q, q_dot, speed_m_s, track), speed_m_s)
         _, _, slope = self._series(q, z)
         return self._assemble_jacobian(dF_dq, dF_dq_dot, slope)
+
+    def wheel_rail_signals(self, states: np.ndarray, speeds_m_s: np.ndarray, tracks: np.ndarray | None = None
+                           ) -> dict[str, np.ndarray]:
+        """:meth:`wheel_rail_forces` at many states at once: ``states`` (rows of at least 34: ``q``, ``q_dot``,
+        anything after them ignored), ``speeds_m_s`` (one per row) and ``tracks`` (rows of 4, or None);
+        arrays (rows x 4): ``y_rel_track``, ``lateral_force``, ``wheel_lateral_force``, ``flange_force``,
+        ``saturation``."""
+        states = np.ascontiguousarray(states, dtype=float)
+        speeds = np.ascontiguousarray(speeds_m_s, dtype=float).reshape(-1)
+        count = states.shape[0]
+        if states.ndim != 2 or states.shape[1] < 2 * N_DOF or speeds.size != count:
+            raise SimulationError(f"wheel_rail_signals needs rows of at least {2 * N_DOF} states and one speed a row, "
+                                  f"got states of shape {states.shape} and {speeds.size} speeds")
+        if not (np.all(np.isfinite(speeds)) and np.all(speeds > 0.0)):
+            raise SimulationError(f"the speeds must be finite and positive, got {shown(speeds)}")
+        track_rows = (np.zeros((count, 0)) if tracks is None
+                      else np.ascontiguousarray(tracks, dtype=float).reshape(count, len(WHEELSETS)))
+        names = ("y_rel_track", "lateral_force", "wheel_lateral_force", "flange_force", "saturation")
+        if self.kernel is not None:
+            from .kernel import car_signals
+
+            return dict(zip(names, car_signals(self.kernel, states[:, :2 * N_DOF].copy(), speeds, track_rows),
+                            strict=True))
+        out = {name: np.empty((count, len(WHEELSETS))) for name in names}
+        for k in range(count):
+            q, q_dot = states[k, :N_DOF], states[k, N_DOF:2 * N_DOF]
+            track = track_rows[k] if track_rows.shape[1] else None
+            forces = self.wheel_rail_forces(q, q_dot, float(speeds[k]), track)
+            out["y_rel_track"][k] = q[self.lateral_dofs] - (track if track is not None else 0.0)
+            out["lateral_force"][k] = forces.lateral_force_n
+            out["wheel_lateral_force"][k] = forces.wheel_lateral_force_n
+            out["flange_force"][k] = forces.flange_force_n
+            out["saturation"][k] = forces.saturation
+        return out
+
+
+#: The compiled kernel's "no track" (an empty array: its functions take arrays only).
+_NO_TRACK = np.zeros(0)

@@ -9,10 +9,18 @@ state is ``z = [x (34); actuator states; controller states]``. A stiff integrato
 included, so that a controller's fast poles cost no small explicit steps. The speed may change
 with time (the ramp method), and disturbance forces and the track's alignment enter as
 functions of time.
+
+On the compiled car (:class:`~railcar.dynamics.nonlinear.NonlinearCar`'s default) a loop without a
+disturbance or a track, at a constant speed or a :class:`SpeedRamp`, runs compiled
+(:mod:`railcar.dynamics.compiled_loop`): its rates and Jacobians, :func:`simulate_nonlinear` with
+``method="RK45"`` (scipy's algorithm, no Python call a step) and :func:`simulate_nonlinear_sampled`
+(the whole run in one call); any other loop, or another method, runs as before (scipy's integrators
+calling the car, compiled or not, once an evaluation).
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -26,9 +34,9 @@ from ..dynamics.assembly import N_DOF, actuator_force_distribution
 from ..dynamics.nonlinear import NonlinearCar
 from ..errors import SimulationError
 from ..lti import time_grid
-from ..units import as_positive, as_speed
+from ..units import as_array, as_positive, as_speed
 
-__all__ = ["NonlinearLoop", "NonlinearRun", "simulate_nonlinear", "simulate_nonlinear_sampled"]
+__all__ = ["NonlinearLoop", "NonlinearRun", "SpeedRamp", "simulate_nonlinear", "simulate_nonlinear_sampled"]
 
 #: Relative tolerance of the integrator; the absolute tolerances are :data:`ABSOLUTE_TOLERANCES`
 #: times it: displacements to a nanometre, rates to 10 nm/s, forces to a millinewton at rtol 1e-6.
@@ -48,6 +56,47 @@ HELD_METHOD = "RK45"
 
 SpeedLike = float | Callable[[float], float]
 
+#: scipy's methods that take a Jacobian.
+_IMPLICIT_METHODS = ("Radau", "BDF", "LSODA")
+
+#: scipy's message when RK45's step falls below its smallest (the compiled RK45 stops where scipy's does).
+_TOO_SMALL = "Required step size is less than spacing between numbers."
+
+
+class SpeedRamp:
+    """The speed ``max(start - deceleration t, floor)`` (m/s; ``deceleration`` 0: ``start`` throughout), a
+    function of time the compiled loop knows (:mod:`railcar.dynamics.compiled_loop`): a loop at any
+    other function of time runs the numpy way, one Python call an evaluation."""
+
+    def __init__(self, start_m_s: float, deceleration_m_s2: float = 0.0, floor_m_s: float | None = None) -> None:
+        self.start = as_speed(start_m_s)
+        if not (isinstance(deceleration_m_s2, int | float) and math.isfinite(deceleration_m_s2)
+                and deceleration_m_s2 >= 0.0):
+            raise SimulationError(f"the deceleration must be finite and not negative, got {deceleration_m_s2!r} m/s^2")
+        self.deceleration = float(deceleration_m_s2)
+        self.floor = self.start if floor_m_s is None else as_speed(floor_m_s)
+        #: the three numbers of the compiled loop's speed
+        self.numbers = np.array([self.start, self.deceleration, self.floor])
+
+    def __call__(self, t: float) -> float:
+        if self.deceleration == 0.0:
+            return self.start
+        return max(self.start - self.deceleration * t, self.floor)
+
+    def at(self, times: np.ndarray) -> np.ndarray:
+        """The speed at each of ``times``, the numbers :meth:`__call__` gives one by one."""
+        times = np.asarray(times, dtype=float)
+        if self.deceleration == 0.0:
+            return np.full(times.shape, self.start)
+        return np.maximum(self.start - self.deceleration * times, self.floor)
+
+
+def _speed(value: object) -> float:
+    """A speed of an evaluation (m/s): a positive finite float at once, anything else checked."""
+    if isinstance(value, float) and 0.0 < value < math.inf:
+        return value
+    return as_speed(value)
+
 
 class NonlinearLoop:
     """The nonlinear car at ``speed`` (m/s, or a function of time) with ``controller`` (``None``: the
@@ -61,7 +110,7 @@ class NonlinearLoop:
                  disturbance: Callable[[float], np.ndarray] | None = None,
                  track: Callable[[float], np.ndarray] | None = None) -> None:
         self.car = car
-        self.speed = speed if callable(speed) else _constant(as_speed(speed))
+        self.speed = speed if callable(speed) else SpeedRamp(as_speed(speed))
         self.controller = controller
         self.disturbance, self.track = disturbance, track
         if force_limit_n is not None and not force_limit_n > 0.0:
@@ -69,10 +118,12 @@ class NonlinearLoop:
         self.force_limit_n = force_limit_n
         model = car.model
         self.disturbance_input = car.inverse_mass[:, None] * model.disturbance_force_input
+        self.kernel: tuple | None = None
         if controller is None:
             self.actuator, self.n_actuator, self.n_controller = None, 0, 0
             self.state_names = model.state_names
             self._n_plant = car.n_states
+            self.kernel = self._kernel_data()
             return
         plant = controller.plant
         if getattr(plant, "vehicle", None) is None or plant.n_states < car.n_states:
@@ -95,6 +146,36 @@ class NonlinearLoop:
         self.command = np.hstack([self.D_c @ self.sensor_output, self.C_c])
         self.state_names = self.plant.state_names + tuple(f"controller_{i + 1}" for i in range(self.n_controller))
         self._n_plant = n_x
+        self.kernel = self._kernel_data()
+
+    def _kernel_data(self) -> tuple | None:
+        """The compiled loop's arrays (:mod:`railcar.dynamics.compiled_loop`), or None when the loop runs the
+        numpy way: a car built with ``compiled=False``, a disturbance or a track (functions of time), a
+        speed that is no :class:`SpeedRamp`, or a controller whose sensors see the track."""
+        if (self.car.kernel is None or self.disturbance is not None or self.track is not None
+                or not isinstance(self.speed, SpeedRamp)):
+            return None
+        n_car, n_plant = self.car.n_states, self._n_plant
+        sizes = np.array([n_car, n_plant, self.n_states, self.controller is not None, self.actuator is not None],
+                         dtype=np.int64)
+        if self.controller is None:
+            empty = np.zeros((0, 0))
+            return (self.car.kernel, sizes, empty, empty, empty, empty, np.zeros((N_DOF, 0)), empty, empty, empty,
+                    np.array([np.inf]))
+        if self.sensor_track is not None:
+            return None
+        r = self.force_input.shape[1]
+        A_a, B_a, C_a = ((self.A_a, self.B_a, self.C_a) if self.actuator is not None
+                         else (np.zeros((0, 0)), np.zeros((0, r)), np.zeros((r, 0))))
+        limit = np.inf if self.force_limit_n is None else float(self.force_limit_n)
+        arrays = (self.command, A_a, B_a, C_a, self.force_input, self.A_c, self.B_c, self.sensor_output)
+        return (self.car.kernel, sizes, *(np.ascontiguousarray(a, dtype=float) for a in arrays), np.array([limit]))
+
+    def _speed_numbers(self, speed: float | None = None) -> np.ndarray:
+        """The compiled loop's speed: :attr:`speed`'s three numbers, or a constant ``speed``."""
+        if speed is None:
+            return self.speed.numbers  # type: ignore[attr-defined]
+        return np.array([speed, 0.0, speed])
 
     @property
     def n_states(self) -> int:
@@ -131,6 +212,10 @@ class NonlinearLoop:
 
     def rates_at_speed(self, t: float, z: np.ndarray, speed: float) -> np.ndarray:
         """``z_dot`` at time ``t`` with the speed given (for derivatives with respect to it)."""
+        if self.kernel is not None:
+            from ..dynamics.compiled_loop import loop_rates
+
+            return loop_rates(self.kernel, float(t), self._loop_state(z), self._speed_numbers(_speed(speed)))
         track = self._track(t)
         return self._loop_rates(t, z, self.car.rates(z[:self.car.n_states], speed, None, track), track)
 
@@ -140,17 +225,38 @@ class NonlinearLoop:
 
     def jacobian_at_speed(self, t: float, z: np.ndarray, speed: float) -> np.ndarray:
         """``d z_dot / d z`` at time ``t`` with the speed given."""
+        if self.kernel is not None:
+            from ..dynamics.compiled_loop import loop_jacobian
+
+            return loop_jacobian(self.kernel, float(t), self._loop_state(z), self._speed_numbers(_speed(speed)))
         return self._loop_jacobian(t, z, self.car.jacobian(z[:self.car.n_states], speed, self._track(t)))
 
     def rates_jacobian_and_speed_derivative(self, t: float, z: np.ndarray, speed: float
                                             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``z_dot``, ``d z_dot / d z`` and ``d z_dot / d v`` from one evaluation of the car's laws."""
+        if self.kernel is not None:
+            from ..dynamics.compiled_loop import loop_rates_jacobian_and_speed
+
+            return loop_rates_jacobian_and_speed(self.kernel, float(t), self._loop_state(z),
+                                                 self._speed_numbers(_speed(speed)))
         track = self._track(t)
         car_rates, car_jacobian, car_speed = self.car.rates_and_jacobian(z[:self.car.n_states], speed, track)
         speed_derivative = np.zeros(self.n_states)
         speed_derivative[:self.car.n_states] = car_speed
         return (self._loop_rates(t, z, car_rates, track), self._loop_jacobian(t, z, car_jacobian),
                 speed_derivative)
+
+    def _loop_state(self, z: object, size: int | None = None) -> np.ndarray:
+        """``z`` as the compiled loop takes it: ``size`` (default :attr:`n_states`) finite floats, or
+        :class:`~railcar.errors.SimulationError` naming it."""
+        size = self.n_states if size is None else size
+        if (type(z) is np.ndarray and z.shape == (size,) and z.dtype == np.float64 and z.flags.c_contiguous
+                and math.isfinite(z.dot(z))):
+            return z
+        array = as_array("the loop's state", z, SimulationError)
+        if array.shape != (size,):
+            raise SimulationError(f"the loop's state must be {size} numbers, got shape {array.shape}")
+        return np.ascontiguousarray(array)
 
     def _loop_rates(self, t: float, z: np.ndarray, rates: np.ndarray, track: np.ndarray | None) -> np.ndarray:
         """The car's own ``rates`` (no applied force) completed with the disturbance and the control loop."""
@@ -209,6 +315,11 @@ class NonlinearLoop:
     def held_rates(self, t: float, z_plant: np.ndarray, command: np.ndarray) -> np.ndarray:
         """Rates of the car and its actuators (``[x; actuator states]``) with the limited ``command``
         held (a sampled controller's zero-order hold)."""
+        if self.kernel is not None:
+            from ..dynamics.compiled_loop import held_rates
+
+            return held_rates(self.kernel, float(t), self._loop_state(z_plant, self._n_plant), self._speed_numbers(),
+                              np.ascontiguousarray(command, dtype=float))
         track = self._track(t)
         return self._plant_rates(t, z_plant, self.car.rates(z_plant[:self.car.n_states], self.speed(t), None, track),
                                   command)
@@ -227,10 +338,6 @@ class NonlinearLoop:
         tolerance[n_car:self._n_plant] = ABSOLUTE_TOLERANCES["force"] * rtol
         tolerance[n_car + self.n_actuator:] = ABSOLUTE_TOLERANCES["controller"] * rtol
         return tolerance
-
-
-def _constant(value: float) -> Callable[[float], float]:
-    return lambda t: value
 
 
 @dataclass
@@ -254,25 +361,20 @@ class NonlinearRun:
         commanded and applied forces: arrays (time x 4) in SI units."""
         loop, car = self.loop, self.loop.car
         count = self.time.size
-        names = ("y_rel_track", "lateral_force", "wheel_lateral_force", "flange_force", "saturation",
-                 "commanded_force", "applied_force")
-        out = {name: np.empty((count, 4)) for name in names}
-        speed = np.empty(count)
-        for k, (t, z) in enumerate(zip(self.time, self.states, strict=True)):
-            v = loop.speed(t)
-            speed[k] = v
-            track = loop._track(t)
-            forces = car.wheel_rail_forces(z[:N_DOF], z[N_DOF:2 * N_DOF], v, track)
-            out["y_rel_track"][k] = z[car.lateral_dofs] - (track if track is not None else 0.0)
-            out["lateral_force"][k] = forces.lateral_force_n
-            out["wheel_lateral_force"][k] = forces.wheel_lateral_force_n
-            out["flange_force"][k] = forces.flange_force_n
-            out["saturation"][k] = forces.saturation
-            if self.commanded is None:
-                out["commanded_force"][k] = loop.commanded_force(t, z)
-                out["applied_force"][k] = loop.applied_force(t, z)
+        speed = (loop.speed.at(self.time) if isinstance(loop.speed, SpeedRamp)
+                 else np.array([loop.speed(t) for t in self.time], dtype=float))
+        tracks = None if loop.track is None else np.array([loop._track(t) for t in self.time]).reshape(count, 4)
+        out = car.wheel_rail_signals(self.states, speed, tracks)
         if self.commanded is not None:
             out["commanded_force"], out["applied_force"] = self.commanded, self.applied
+        elif loop.controller is None:
+            out["commanded_force"], out["applied_force"] = np.zeros((count, 4)), np.zeros((count, 4))
+        else:
+            out["commanded_force"] = np.empty((count, 4))
+            out["applied_force"] = np.empty((count, 4))
+            for k, (t, z) in enumerate(zip(self.time, self.states, strict=True)):
+                out["commanded_force"][k] = loop.commanded_force(t, z)
+                out["applied_force"][k] = loop.applied_force(t, z)
         return out | {"speed": speed}
 
     def to_dict(self) -> dict[str, Any]:
@@ -311,7 +413,21 @@ def simulate_nonlinear(loop: NonlinearLoop, duration_s: float, initial_state: np
     # (a step of duration / count near output_dt_s; a duration shorter than the step is one step).
     count = max(1, round(duration_s / output_dt_s))
     times = start_s + np.arange(count + 1) * (duration_s / count)
-    solution = solve_ivp(loop.rates, (times[0], times[-1]), z0, method=method, t_eval=times, jac=loop.jacobian,
+    if method == "RK45" and loop.kernel is not None:  # scipy's RK45, compiled: the same numbers, no call a step
+        from ..dynamics.compiled_loop import rk45, rk45_coefficients
+
+        if not np.all(np.isfinite(z0)):
+            raise SimulationError("the initial state must be finite")
+        states, _, evaluations, status = rk45(loop.kernel, loop._speed_numbers(), np.zeros(0), False, times[0],
+                                              times[-1], z0, times, rtol, loop.absolute_tolerance(rtol),
+                                              as_positive("the longest step", max_step_s, "s", SimulationError),
+                                              0.0, rk45_coefficients())
+        if status != 0:
+            raise SimulationError(f"the nonlinear simulation failed: {_TOO_SMALL}")
+        return NonlinearRun(times, states, loop, rhs_evaluations=int(evaluations))
+    # the Jacobian for the methods that use it (scipy warns that the explicit ones ignore it)
+    jacobian = loop.jacobian if method in _IMPLICIT_METHODS else None
+    solution = solve_ivp(loop.rates, (times[0], times[-1]), z0, method=method, t_eval=times, jac=jacobian,
                          rtol=rtol, atol=loop.absolute_tolerance(rtol), max_step=max_step_s)
     if not solution.success:
         raise SimulationError(f"the nonlinear simulation failed at t = {solution.t[-1]:.4g} s: {solution.message}")
@@ -345,6 +461,8 @@ def simulate_nonlinear_sampled(loop: NonlinearLoop, implementation: DigitalImple
     states, commanded, applied = np.zeros((count, n_p)), np.zeros((count, r)), np.zeros((count, r))
     tolerance = loop.absolute_tolerance(rtol)[:n_p]
     evaluations = 0
+    if loop.kernel is not None and HELD_METHOD == "RK45":  # the whole run in one compiled call, the same numbers
+        return _sampled_compiled(loop, digital, time, z, noise, tolerance, rtol)
     for k in range(count):
         states[k] = z
         sensed = loop.sensor_output @ z + noise[k]
@@ -365,3 +483,28 @@ def simulate_nonlinear_sampled(loop: NonlinearLoop, implementation: DigitalImple
         if not np.all(np.isfinite(z)):
             raise SimulationError(f"the sampled nonlinear simulation diverged at t = {time[k]:.4g} s")
     return NonlinearRun(time, states, loop, evaluations, commanded, applied)
+
+
+def _sampled_compiled(loop: NonlinearLoop, digital: Any, time: np.ndarray, z: np.ndarray, noise: np.ndarray,
+                      tolerance: np.ndarray, rtol: float) -> NonlinearRun:
+    """:func:`simulate_nonlinear_sampled` by :func:`railcar.dynamics.compiled_loop.sampled_run`: ``digital``'s
+    discretised matrices, limit and delay, the same steps as the loop above."""
+    from ..dynamics.compiled_loop import rk45_coefficients, sampled_run
+
+    r = digital.Cd.shape[0]
+    anti_windup = digital.anti_windup if digital.anti_windup is not None else np.zeros((digital.Ad.shape[0], 0))
+    limit = np.inf if digital.limit is None else float(digital.limit)
+    if not np.all(np.isfinite(z)):
+        raise SimulationError("the initial state must be finite")
+    states, commanded, applied, evaluations, failed, status = sampled_run(
+        loop.kernel, loop._speed_numbers(), time, np.ascontiguousarray(z, dtype=float),
+        np.ascontiguousarray(noise, dtype=float).reshape(time.size, -1),
+        *(np.ascontiguousarray(a, dtype=float) for a in (digital.Ad, digital.Bd, digital.Cd, digital.Dd,
+                                                          anti_windup)),
+        limit, len(digital.pending), rtol, tolerance, rk45_coefficients())
+    if failed >= 0:
+        what = _TOO_SMALL if status == -1 else "diverged"
+        if status == -1:
+            raise SimulationError(f"the sampled nonlinear simulation failed at t = {time[failed]:.4g} s: {what}")
+        raise SimulationError(f"the sampled nonlinear simulation diverged at t = {time[failed]:.4g} s")
+    return NonlinearRun(time, states, loop, int(evaluations), commanded.reshape(-1, r), applied.reshape(-1, r))

@@ -92,9 +92,24 @@ def _scales(loop: NonlinearLoop) -> np.ndarray:
 
 def _flow(loop: NonlinearLoop, z0: np.ndarray, period: float, speed: float, samples: int = 400):
     """``z(T)``, ``Phi(T)``, ``dz(T)/dv`` and the orbit's wheelset displacements at ``samples`` times."""
-    from scipy.integrate import solve_ivp
-
     n = loop.n_states
+    times = np.linspace(0.0, period, samples)
+    if loop.kernel is not None:  # scipy's DOP853 on the same equations, compiled (railcar.dynamics.compiled_loop)
+        from ..dynamics.compiled_loop import dop853_coefficients, dop853_variational
+
+        if not (np.all(np.isfinite(z0)) and np.isfinite(period) and period > 0.0 and np.isfinite(speed)
+                and speed > 0.0):
+            raise AnalysisError(f"the shooting integration failed: a state, period ({period!r} s) or speed "
+                                f"({speed!r} m/s) that is not finite and positive")
+        end, displacements, status = dop853_variational(
+            loop.kernel, np.array([speed, 0.0, speed]), np.ascontiguousarray(z0, dtype=float), float(period), times,
+            SHOOTING_RTOL, SHOOTING_RTOL * 1e-3, np.asarray(loop.car.lateral_dofs, dtype=np.int64),
+            dop853_coefficients())
+        if status != 0:
+            raise AnalysisError("the shooting integration failed: Required step size is less than spacing between "
+                                "numbers.")
+        return end[:n], end[n:n + n * n].reshape(n, n), end[n + n * n:], displacements
+    from scipy.integrate import solve_ivp
 
     def rates(t: float, w: np.ndarray) -> np.ndarray:
         z = w[:n]
@@ -104,7 +119,6 @@ def _flow(loop: NonlinearLoop, z0: np.ndarray, period: float, speed: float, samp
         return np.concatenate([z_dot, (jacobian @ phi).ravel(), jacobian @ psi + speed_derivative])
 
     start = np.concatenate([z0, np.eye(n).ravel(), np.zeros(n)])
-    times = np.linspace(0.0, period, samples)
     solution = solve_ivp(rates, (0.0, period), start, method="DOP853", t_eval=times, rtol=SHOOTING_RTOL,
                          atol=SHOOTING_RTOL * 1e-3)
     if not solution.success:
