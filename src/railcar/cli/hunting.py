@@ -8,6 +8,7 @@ import click
 from ..controllers import controller_names_text
 from ..dynamics.stability import grid_count
 from ..errors import ExperimentError
+from ..parallel import check_scheduler_address, check_workers
 from ..studies.hunting import HuntingConfig, hunting_steps, run_hunting
 from .common import (
     HARDWARE_OPTIONS,
@@ -30,6 +31,12 @@ from .common import (
 )
 
 DEFAULTS = HuntingConfig()
+
+
+def _describe(config: HuntingConfig) -> str:
+    where = (f", on {config.scheduler}" if config.scheduler is not None
+             else f", on {config.workers} processes" if config.workers > 1 else "")
+    return f"{len(config.speeds_m_s)} speeds, {config.controller}{where}"
 
 
 def _output() -> StudyOutput:
@@ -70,6 +77,10 @@ def _output() -> StudyOutput:
                    "sampled, delayed, noisy implementation")
 @click.option("--no-continuation", is_flag=True, default=False,
               help="leave out the continuation of the periodic orbits (stable and unstable)")
+@click.option("--workers", type=int, default=None,
+              help="local worker processes the independent runs (the continuations, each compared controller, "
+                   "the ramp) are spread over; the results do not depend on it  [default: 1]")
+@click.option("--scheduler", default=None, metavar="ADDRESS", help="a Dask scheduler, tcp://host:port")
 @click.option("--out", "out_dir", default=None, metavar="DIR",
               help="write hunting.json, hunting.md and the bifurcation figure here")
 @hardware_options
@@ -78,12 +89,16 @@ def _output() -> StudyOutput:
 def hunting(from_kmh: float | None, to_kmh: float | None, step_kmh: float | None, controller: str | None,
             controllers: str | None, sensors: str | None, test_speeds: str | None, design_speed: float | None,
             settle: float | None, measure: float | None, bisection: int | None, ramp_rate: float | None, no_ramp: bool,
-            continuous: bool, no_continuation: bool, out_dir: str | None, vehicle_source: str | None, as_json: bool,
-            **hardware: object) -> None:
+            continuous: bool, no_continuation: bool, workers: int | None, scheduler: str | None, out_dir: str | None,
+            vehicle_source: str | None, as_json: bool, **hardware: object) -> None:
     """Hunting of the nonlinear car (flange, creep saturation, worn profile): the limit cycles against
     speed, the nonlinear critical speed against the linear one, and each controller on the hunting car."""
     if no_ramp:
         not_with("ramp_rate", "--ramp", "with --no-ramp", "it is the deceleration of the ramp method")
+    if workers is not None:
+        check_workers(workers, "--workers")
+    if scheduler is not None:
+        check_scheduler_address(scheduler)
 
     def speed(value: float | None, option: str, plausible: bool = True) -> float | None:
         return None if value is None else km_h_to_m_s(value, option, plausible)
@@ -108,7 +123,7 @@ def hunting(from_kmh: float | None, to_kmh: float | None, step_kmh: float | None
         "test_speeds_m_s": speeds(test_speeds), "design_speed_m_s": speed(design_speed, "--design-speed"),
         "settle_s": settle, "measure_s": measure,
         "bisection_steps": bisection, "ramp_deceleration_m_s2": ramp_rate, "ramp": not no_ramp,
-        "continuation": not no_continuation, "sampled": not continuous,
+        "continuation": not no_continuation, "sampled": not continuous, "workers": workers, "scheduler": scheduler,
         "hardware": hardware_from_options({key: hardware[key] for key in HARDWARE_OPTIONS}),
     }
 
@@ -118,7 +133,7 @@ def hunting(from_kmh: float | None, to_kmh: float | None, step_kmh: float | None
                      "each speed of the branch is a simulation of the nonlinear car: give a larger --step")
 
     study = run_study("hunting", HuntingConfig, settings, vehicle_source, check=check, steps=hunting_steps,
-                      describe=lambda config: f"{len(config.speeds_m_s)} speeds, {config.controller}",
+                      describe=_describe,
                       run=run_hunting, out_dir=out_dir, output=_output, as_json=as_json)
     if study is None:
         return

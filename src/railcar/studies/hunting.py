@@ -27,6 +27,13 @@ controllers on the car they will run on.
   car to rest, how long is a flange in contact, the peak lateral wheel force Y and Y / Q (static
   wheel load Q), and the force it needs. With ``controller`` set, the branch, the critical speeds
   (the linear one of the sampled loop: its spectral radius) and the ramp are the controlled car's.
+
+The branch and its bisection run one after another (each speed starts from the state of the one
+above); the rest are independent runs (the two continuations, each compared controller with its
+design, the ramp), tasks of :mod:`railcar.parallel` spread over ``workers`` local processes or a Dask
+``scheduler``, assembled in the study's order: the same numbers wherever they ran. The passive car's
+runs use scipy's RK45 (:data:`PASSIVE_METHOD`) and every run the compiled car
+(:mod:`railcar.dynamics.kernel`, :mod:`railcar.dynamics.compiled_loop`).
 """
 
 from __future__ import annotations
@@ -45,8 +52,16 @@ from ..dynamics.plant import PLAUSIBLE_SPEED_M_S
 from ..errors import AnalysisError, ExperimentError, RailcarError
 from ..evaluation import DEFAULT_HARDWARE, Hardware
 from ..evaluation.guidance import GuidanceForces, guidance_forces
-from ..evaluation.nonlinear import NonlinearLoop, NonlinearRun, simulate_nonlinear, simulate_nonlinear_sampled
+from ..evaluation.nonlinear import (
+    DEFAULT_METHOD,
+    NonlinearLoop,
+    NonlinearRun,
+    SpeedRamp,
+    simulate_nonlinear,
+    simulate_nonlinear_sampled,
+)
 from ..evaluation.periodic import PeriodicOrbit
+from ..parallel import check_scheduler_address, check_workers, run_tasks
 from ..units import as_positive, kmh_to_m_s, m_s_to_kmh
 from ..vehicle import VehicleParameters
 from .designs import design_controller
@@ -62,6 +77,11 @@ CYCLE_TOLERANCE = 0.02
 RAMP_STOP_AMPLITUDE_M = 1e-3
 #: Output step of the simulations (s): 50 points per cycle of 20 Hz.
 OUTPUT_DT_S = 1e-3
+#: The integrator of the passive car's runs: scipy's RK45 (run compiled, :mod:`railcar.dynamics.compiled_loop`).
+#: The car is not stiff (its fastest modes are about 300 1/s against the 10 ms longest step), and RK45
+#: needs about half of LSODA's evaluations on the hunting car (41,000 against 76,000 for 8 s at 360 km/h,
+#: the cycle's amplitude the same to 5e-5).
+PASSIVE_METHOD = "RK45"
 #: The range searched for the linear critical speed (m/s): from 20 km/h to the fastest plausible speed.
 LINEAR_SEARCH_M_S = (kmh_to_m_s(20.0), PLAUSIBLE_SPEED_M_S[1])
 
@@ -95,6 +115,10 @@ class HuntingConfig:
     continuation: bool = True
     continuation_step: float = 0.1
     continuation_orbits: int = 40
+    #: local worker processes the study's independent runs are spread over (:mod:`railcar.parallel`), or a
+    #: Dask scheduler's address; the results do not depend on them (and are not part of :meth:`to_dict`)
+    workers: int = 1
+    scheduler: str | None = None
 
     def __post_init__(self) -> None:
         for name in ("from_m_s", "to_m_s", "step_m_s", "design_speed_m_s", "settle_s", "measure_s",
@@ -105,6 +129,9 @@ class HuntingConfig:
                                   f"({m_s_to_kmh(self.from_m_s):g} km/h)")
         if self.bisection_steps < 0:
             raise ExperimentError(f"bisection_steps must not be negative, got {self.bisection_steps}")
+        object.__setattr__(self, "workers", check_workers(self.workers))
+        if self.scheduler is not None:
+            check_scheduler_address(self.scheduler)
         object.__setattr__(self, "controller", controller_case(self.controller).label)
         object.__setattr__(self, "compared", case_labels(self.compared) if self.compared else ())
         if self.test_speeds_m_s is not None:
@@ -285,7 +312,13 @@ def run_loop(loop: NonlinearLoop, duration_s: float, state: np.ndarray, config: 
     loop has a controller and ``config.sampled``, else continuous."""
     if loop.controller is not None and config.sampled:
         return simulate_nonlinear_sampled(loop, config.hardware.implementation, duration_s, state)
-    return simulate_nonlinear(loop, duration_s, state, output_dt_s=OUTPUT_DT_S)
+    return simulate_nonlinear(loop, duration_s, state, output_dt_s=OUTPUT_DT_S, method=simulation_method(loop))
+
+
+def simulation_method(loop: NonlinearLoop) -> str:
+    """The integrator of a continuous run: :data:`PASSIVE_METHOD` for the passive car, else the loop's
+    default (a controller's realisation may hold poles fast enough to make an explicit method crawl)."""
+    return PASSIVE_METHOD if loop.controller is None else DEFAULT_METHOD
 
 
 def sampled_instability(loop: NonlinearLoop, implementation: DigitalImplementation, speed_m_s: float) -> float:
@@ -378,7 +411,7 @@ def run_hunting(vehicle: VehicleParameters, config: HuntingConfig | None = None,
     # the large disturbance every search starts from: the passive car hunting at the top speed
     hunting_start = simulate_nonlinear(loop_at(config.to_m_s, None), config.settle_s,
                                        hunting_mode_state(vehicle, car, config.to_m_s, config.initial_displacement_m),
-                                       output_dt_s=OUTPUT_DT_S).final_state
+                                       output_dt_s=OUTPUT_DT_S, method=PASSIVE_METHOD).final_state
     advance()
     branch: list[LimitCycle] = []
     states: list[np.ndarray] = []
@@ -391,22 +424,86 @@ def run_hunting(vehicle: VehicleParameters, config: HuntingConfig | None = None,
         state = run.final_state if cycle.hunting else hunting_start
         advance()
     critical, bracket = _nonlinear_critical(branch, states, loop_at, config, advance)
-    ramp_speed = ramp_amplitude = ramp_stop = None
-    if config.ramp:
-        ramp_speed, ramp_amplitude, ramp_stop = _ramp(loop_at, hunting_start, config)
-        advance()
+    # the rest are independent runs: spread over config.workers (or a cluster), each a task
+    passive_critical = critical if config.controller == "passive" else None
+    speeds = _test_speeds(config, passive_critical)
+    starts = {float(v): simulate_nonlinear(NonlinearLoop(car, float(v)), config.settle_s, hunting_start,
+                                           output_dt_s=OUTPUT_DT_S, method=PASSIVE_METHOD).final_state
+              for v in speeds} if config.compared else {}
+    context = _StudyContext(vehicle, config, controller, linear, tuple(branch), tuple(states), hunting_start, starts)
+    results = {task: result for task, result in _fan_out(context, progress)}
+    ramp_speed, ramp_amplitude, ramp_stop = results.get(("ramp", ""), (None, None, None))
     orbits: dict[str, list[PeriodicOrbit]] = {}
     stopped: dict[str, str] = {}
-    if config.continuation and config.controller == "passive":
-        orbits["from the stable cycle"], stopped["from the stable cycle"] = _continue_branch(
-            loop_at, branch, states, config, linear, progress)
-        orbits["from the Hopf point"], stopped["from the Hopf point"] = _continue_from_hopf(
-            vehicle, car, loop_at, config, linear, progress)
-    passive_critical = critical if config.controller == "passive" else None
-    comparison = _compare_on_track(vehicle, car, config, passive_critical, hunting_start, advance)
+    for name in CONTINUED_BRANCHES:
+        if ("continuation", name) in results:
+            orbits[name], stopped[name] = results[("continuation", name)]
+    comparison = [entry for name in config.compared for entry in results[("compare", name)]]
     conicity = _conicity_curve(vehicle, car)
     return HuntingResult(vehicle, config, linear, critical, bracket, branch, ramp_speed, ramp_amplitude, ramp_stop,
                          comparison, conicity, orbits, stopped, car.flange_contact_m, contact_description(vehicle, car))
+
+
+#: The two continued branches of periodic orbits, in the order of the results.
+CONTINUED_BRANCHES = ("from the stable cycle", "from the Hopf point")
+
+
+@dataclass(frozen=True)
+class _StudyContext:
+    """What every independent run of :func:`run_hunting` needs (sent once to each worker)."""
+
+    vehicle: VehicleParameters
+    config: HuntingConfig
+    controller: Controller | None
+    linear: float | None
+    branch: tuple[LimitCycle, ...]
+    states: tuple[np.ndarray, ...]
+    hunting_start: np.ndarray
+    starts: dict[float, np.ndarray]
+
+
+def _study_tasks(config: HuntingConfig) -> list[tuple[str, str]]:
+    """The independent runs, the longest first (a pool of workers then ends them together): the two
+    continuations, each compared controller (its design and its runs at every test speed), the ramp."""
+    tasks = [("continuation", name) for name in CONTINUED_BRANCHES] if (
+        config.continuation and config.controller == "passive") else []
+    return tasks + [("compare", name) for name in config.compared] + ([("ramp", "")] if config.ramp else [])
+
+
+def _task_steps(config: HuntingConfig, task: tuple[str, str], test_speeds: int) -> int:
+    """The progress steps (:func:`hunting_steps`) a task stands for."""
+    return {"continuation": config.continuation_orbits, "compare": test_speeds, "ramp": 1}[task[0]]
+
+
+def _fan_out(context: _StudyContext, progress: Callable[[int], object] | None):
+    """``(task, result)`` of every task of :func:`_study_tasks`, the progress advanced as each finishes."""
+    config = context.config
+    tasks = _study_tasks(config)
+    for position, result in run_tasks(_study_task, context, tasks, workers=config.workers,
+                                      scheduler=config.scheduler):
+        _report(progress, _task_steps(config, tasks[position], len(context.starts)))
+        yield tasks[position], result
+
+
+def _study_task(context: _StudyContext, task: tuple[str, str]) -> Any:
+    """One independent run of :func:`run_hunting` (module-level: a worker runs it by name)."""
+    vehicle, config, controller = context.vehicle, context.config, context.controller
+    car = NonlinearCar(vehicle)
+    limit = config.hardware.implementation.force_limit_n
+
+    def loop_at(speed: float | Callable[[float], float], active: Controller | None = controller) -> NonlinearLoop:
+        if active is None:
+            return NonlinearLoop(car, speed)
+        return NonlinearLoop(car, speed, active, actuator=config.hardware.actuator, force_limit_n=limit)
+
+    kind, name = task
+    if kind == "ramp":
+        return _ramp(loop_at, context.hunting_start, config)
+    if kind == "compare":
+        return _compare_one(vehicle, car, config, name, context.starts)
+    if name == CONTINUED_BRANCHES[0]:
+        return _continue_branch(loop_at, list(context.branch), list(context.states), config, context.linear, None)
+    return _continue_from_hopf(vehicle, car, loop_at, config, context.linear, None)
 
 
 def contact_description(vehicle: VehicleParameters, car: NonlinearCar) -> str:
@@ -568,9 +665,7 @@ def _ramp(loop_at, initial: np.ndarray, config: HuntingConfig) -> tuple[np.ndarr
     start = run_loop(loop_at(top), config.settle_s, initial, config).final_state
     duration = (top - bottom) / rate
 
-    def speed(t: float) -> float:
-        return max(top - rate * t, bottom)
-
+    speed = SpeedRamp(top, rate, bottom)  # max(top - rate t, bottom)
     run = run_loop(loop_at(speed), duration, start, config)
     y = np.max(np.abs(run.states[:, run.loop.car.lateral_dofs]), axis=1)
     speeds = np.array([speed(t) for t in run.time])
@@ -586,48 +681,41 @@ def _ramp(loop_at, initial: np.ndarray, config: HuntingConfig) -> tuple[np.ndarr
     return envelope_speed, envelope, stop
 
 
-def _compare_on_track(vehicle: VehicleParameters, car: NonlinearCar, config: HuntingConfig,
-                      passive_critical: float | None, hunting_start: np.ndarray,
-                      advance: Callable[[], None]) -> list[ControllerOnTrack]:
-    """Each compared controller switched on in a hunting car: at each test speed the passive car is
-    first brought to its motion there (from ``hunting_start``, ``settle_s``), then the controller runs."""
-    if not config.compared:
-        return []
+def _test_speeds(config: HuntingConfig, passive_critical: float | None) -> Sequence[float]:
+    """The speeds the compared controllers are switched on at (:class:`HuntingConfig`)."""
     if config.test_speeds_m_s is not None:
-        speeds: Sequence[float] = config.test_speeds_m_s
-    elif passive_critical is not None:
-        speeds = (1.1 * passive_critical, config.design_speed_m_s)
-    else:
-        speeds = (config.design_speed_m_s,)
+        return config.test_speeds_m_s
+    if passive_critical is not None:
+        return (1.1 * passive_critical, config.design_speed_m_s)
+    return (config.design_speed_m_s,)
+
+
+def _compare_one(vehicle: VehicleParameters, car: NonlinearCar, config: HuntingConfig, name: str,
+                 starts: dict[float, np.ndarray]) -> list[ControllerOnTrack]:
+    """Compared controller ``name`` switched on in a hunting car: at each test speed the passive car was
+    first brought to its motion there (``starts``: from the hunting start, ``settle_s``), then the
+    controller runs."""
     limit = config.hardware.implementation.force_limit_n
     duration = config.settle_s + config.measure_s
-    starts = {float(v): simulate_nonlinear(NonlinearLoop(car, float(v)), config.settle_s, hunting_start,
-                                           output_dt_s=OUTPUT_DT_S).final_state for v in speeds}
-    entries = []
-    for name in config.compared:
-        try:
-            controller = _design(name, vehicle, config)
-        except RailcarError as error:  # a design that fails is a row of the table, not the end of the study
-            entries += [ControllerOnTrack(name, float(v), False, *([float("nan")] * 7), error=str(error))
-                        for v in speeds]
-            for _ in speeds:
-                advance()
-            continue
-        for speed, start in starts.items():
-            loop = (NonlinearLoop(car, speed) if controller is None else
-                    NonlinearLoop(car, speed, controller, actuator=config.hardware.actuator, force_limit_n=limit))
-            run = run_loop(loop, duration, start, config)
-            signals = run.signals()
-            y = np.abs(signals["y_rel_track"])
-            final = float(np.max(y[run.time >= run.time[-1] - config.measure_s]))
-            wheel = np.abs(signals["wheel_lateral_force"])
-            flange = np.any(signals["flange_force"] != 0.0, axis=1)
-            applied = signals["applied_force"]
-            at_limit = (np.any(np.abs(signals["commanded_force"]) >= limit, axis=1) if limit is not None
-                        else np.zeros(run.time.size, bool))
-            entries.append(ControllerOnTrack(
-                name, speed, final < REST_AMPLITUDE_M, final, float(np.sum(flange) * OUTPUT_DT_S),
-                float(wheel.max()), float(wheel.max() / car.wheel_load_n), float(np.max(np.abs(applied))),
-                float(np.sqrt(np.mean(applied**2))), float(np.mean(at_limit))))
-            advance()
+    entries: list[ControllerOnTrack] = []
+    try:
+        controller = _design(name, vehicle, config)
+    except RailcarError as error:  # a design that fails is a row of the table, not the end of the study
+        return [ControllerOnTrack(name, float(v), False, *([float("nan")] * 7), error=str(error)) for v in starts]
+    for speed, start in starts.items():
+        loop = (NonlinearLoop(car, speed) if controller is None else
+                NonlinearLoop(car, speed, controller, actuator=config.hardware.actuator, force_limit_n=limit))
+        run = run_loop(loop, duration, start, config)
+        signals = run.signals()
+        y = np.abs(signals["y_rel_track"])
+        final = float(np.max(y[run.time >= run.time[-1] - config.measure_s]))
+        wheel = np.abs(signals["wheel_lateral_force"])
+        flange = np.any(signals["flange_force"] != 0.0, axis=1)
+        applied = signals["applied_force"]
+        at_limit = (np.any(np.abs(signals["commanded_force"]) >= limit, axis=1) if limit is not None
+                    else np.zeros(run.time.size, bool))
+        entries.append(ControllerOnTrack(
+            name, speed, final < REST_AMPLITUDE_M, final, float(np.sum(flange) * OUTPUT_DT_S),
+            float(wheel.max()), float(wheel.max() / car.wheel_load_n), float(np.max(np.abs(applied))),
+            float(np.sqrt(np.mean(applied**2))), float(np.mean(at_limit))))
     return entries
