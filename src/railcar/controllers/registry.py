@@ -143,7 +143,8 @@ CONTROLLERS: dict[str, ControllerEntry] = _entries(
                     with_actuators=False, schedulable=True),
     ControllerEntry("sliding-manifold-constrained", ConstrainedSlidingDesigner,
                     "the sliding-manifold design searched under the hardware's noise-force and sampled-loop "
-                    "constraints", ("wheelset", "bogie"), with_actuators=True, schedulable=False),
+                    "constraints", ("wheelset", "bogie", "wheelset-relative"), with_actuators=True,
+                    schedulable=False),
     ControllerEntry("lqg", LQGDesigner, "LQG: Kalman filter and LQR on the plant with its actuators",
                     ("wheelset", "bogie"), with_actuators=True, schedulable=True),
     ControllerEntry("hinf", HinfDesigner, "H-infinity mixed-sensitivity output feedback with a roll-off",
