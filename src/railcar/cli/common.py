@@ -368,6 +368,13 @@ def text_cell(value: float | None, scale: float = 1.0, unit: str = "", digits: i
 #: other than 0 (no limit), surely not in newtons.
 MAX_NOISE_M = 1e-3
 MIN_FORCE_LIMIT_N = 100.0
+#: A displacement sensor's resolution above 1 mm is surely not in metres (it would be coarser than the
+#: flange clearance's fifth).
+MAX_QUANTISATION_M = 1e-3
+#: A force rate above this (kN/s: 100 kN a millisecond) is surely not in kN/s; a stroke below 1 mm
+#: surely not in mm (it is in m), above 500 mm no lateral actuator's.
+MAX_FORCE_RATE_KN_S = 1.0e5
+STROKE_LIMIT_RANGE_MM = (1.0, 500.0)
 
 
 def default_actuator():
@@ -409,6 +416,24 @@ def hardware_options(command):
                          "--force-limit", "actuator force limit", "N", "no actuator's force (0: no limit)", "kN",
                          1e3, below=MIN_FORCE_LIMIT_N, error=DigitalImplementationError),
                      help=f"actuator force limit [N]; 0: none  [default: {implementation.force_limit_n:g}]"),
+        click.option("--force-rate-limit", "force_rate_limit_kn_s", type=float, default=None, metavar="KN_PER_S",
+                     callback=unit_check("--force-rate-limit", "actuator force rate limit", "kN/s",
+                                         "no actuator's force rate", "N/s", 1e-3, above=MAX_FORCE_RATE_KN_S,
+                                         error=DigitalImplementationError, positive=True),
+                     help="how fast each commanded force may change [kN/s], after the force limit  "
+                          "[default: no limit]"),
+        click.option("--quantisation", "quantisation_m", type=float, default=None, metavar="M",
+                     callback=unit_check("--quantisation", "displacement sensor resolution", "m",
+                                         "no sensor's resolution", "um", 1e-6, above=MAX_QUANTISATION_M,
+                                         error=DigitalImplementationError, positive=True),
+                     help="displacement sensor resolution [m]: each reading q*round(y/q) after the noise; angle "
+                          "and velocity sensors scale with it as --noise does  [default: none]"),
+        click.option("--stroke-limit", "stroke_limit_mm", type=float, default=None, metavar="MM",
+                     callback=unit_check("--stroke-limit", "actuator stroke", "mm", "no lateral actuator's stroke",
+                                         "m", 1e3, below=STROKE_LIMIT_RANGE_MM[0], above=STROKE_LIMIT_RANGE_MM[1],
+                                         error=DigitalImplementationError, positive=True),
+                     help="actuator stroke, wheelset relative to its bogie frame [mm]: no end stop, the runs "
+                          "through the hardware report the samples beyond it  [default: none]"),
     ]
     for option in reversed(options):
         command = option(command)
@@ -416,7 +441,8 @@ def hardware_options(command):
 
 
 HARDWARE_OPTIONS = ("sample_rate_hz", "delay_samples", "discretisation", "actuator_bandwidth_hz", "actuator_order",
-                    "ideal_actuator", "noise_m", "force_limit_n")
+                    "ideal_actuator", "noise_m", "force_limit_n", "force_rate_limit_kn_s", "quantisation_m",
+                    "stroke_limit_mm")
 
 
 def hardware_from_options(values: dict[str, Any]):
@@ -438,6 +464,12 @@ def hardware_from_options(values: dict[str, Any]):
         changes["force_limit_n"] = None if values["force_limit_n"] == 0 else values["force_limit_n"]
     if values.get("noise_m") is not None:
         changes["sensor_noise_scale"] = values["noise_m"] / DEFAULT_SENSOR_NOISE_RMS["m"]
+    if values.get("force_rate_limit_kn_s") is not None:
+        changes["force_rate_limit_n_per_s"] = values["force_rate_limit_kn_s"] * 1e3
+    if values.get("quantisation_m") is not None:  # one number: the displacement's, the others scaled with it
+        changes["sensor_quantisation"] = values["quantisation_m"]
+    if values.get("stroke_limit_mm") is not None:
+        changes["stroke_limit_m"] = values["stroke_limit_mm"] * 1e-3
     implementation = dataclasses.replace(implementation, **changes)
     actuator_given = values.get("actuator_bandwidth_hz") is not None or values.get("actuator_order") is not None
     if values.get("ideal_actuator"):

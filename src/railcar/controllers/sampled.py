@@ -7,7 +7,11 @@ computed from the sample taken at ``k`` is applied at ``k + 1``), the discretisa
 controller (zero-order hold, Tustin with optional prewarping, or matched poles and zeros), a force
 limit and seeded sensor noise per measured output (white at the sample rate, or band-limited by a
 first-order filter). The actuator's own dynamics are part of the plant
-(:class:`~railcar.dynamics.actuator.Actuator`).
+(:class:`~railcar.dynamics.actuator.Actuator`). Three limits of the hardware are options, all off by
+default: a force rate limit (the commanded force may change by at most ``rate * h`` per sample,
+:class:`DigitalController`), the sensors' quantisation (each reading ``q * round(y / q)``, after the
+noise, :func:`quantise_readings`) and the actuator's stroke (not modelled as an end stop: the runs
+through the hardware report how far the stroke goes beyond it, :mod:`railcar.evaluation.hardware`).
 
 * :func:`sampled_loop` is the exact discrete closed loop: the plant sampled exactly with its input
   held (as a DAC does), the discrete controller, the delay states and the noise filter. Its
@@ -20,14 +24,15 @@ first-order filter). The actuator's own dynamics are part of the plant
   of the loop as built, :mod:`railcar.lti.margins`).
 * :func:`minimum_sample_rate` is the lowest rate from which the sampled loop is stable (optionally:
   decays at a given rate) on every rate scanned above it.
-* :func:`simulate_digital_loop` runs the same loop sample by sample with the disturbance and the
-  force limit (the only nonlinearity), and stops when the loop leaves the linear model.
+* :func:`simulate_digital_loop` runs the same loop sample by sample with the disturbance, the force
+  limit and, when they are given, the force rate limit and the quantisation (the nonlinearities the
+  exact loop above leaves out), and stops when the loop leaves the linear model.
 """
 
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -55,9 +60,11 @@ __all__ = [
     "SampledLoop",
     "discretise_controller",
     "minimum_sample_rate",
+    "quantise_readings",
     "sampled_loop",
     "sensor_noise_levels",
     "sensor_noise_samples",
+    "sensor_resolutions",
     "simulate_digital_loop",
 ]
 
@@ -88,7 +95,21 @@ class DigitalImplementation:
     (``zoh``, ``tustin``, ``matched``; ``prewarp_hz`` for Tustin), force limit (N, ``None``: none),
     sensor noise rms per measured output (in its unit; a scalar applies to all; ``None``: the
     defaults of :data:`DEFAULT_SENSOR_NOISE_RMS` times ``sensor_noise_scale``; 0: no noise), its band
-    (Hz, a first-order low-pass; ``None``: white at the sample rate) and the noise seed."""
+    (Hz, a first-order low-pass; ``None``: white at the sample rate) and the noise seed.
+
+    The options of the hardware as built, each ``None`` (off) by default:
+
+    * ``force_rate_limit_n_per_s``: how fast (N/s) the commanded force of each actuator may change:
+      at most ``rate * h`` per sample (:class:`DigitalController`);
+    * ``sensor_quantisation``: the resolution of each reading (:func:`sensor_resolutions`), as the
+      noise is given: a mapping from the signal's unit (``m``, ``rad``, ``m/s``, ``rad/s``) to its
+      resolution (kinds left out are read exactly), one resolution per measured output, or one number,
+      the displacement resolution (m), the angles' and velocities' scaled with it as the default noise
+      levels are (10 urad, 0.1 mm/s and 0.1 mrad/s per um, as the ``--noise`` option scales the noise);
+    * ``stroke_limit_m``: the actuator's stroke (m), the relative lateral displacement it spans
+      between the wheelset and its bogie frame; no end stop is modelled: the runs through the hardware
+      report the largest stroke and the share of samples beyond this
+      (:func:`railcar.evaluation.hardware.actuator_strokes`)."""
 
     sample_rate_hz: float = DEFAULT_SAMPLE_RATE_HZ
     delay_samples: int = DEFAULT_DELAY_SAMPLES
@@ -99,6 +120,9 @@ class DigitalImplementation:
     sensor_noise_band_hz: float | None = None
     sensor_noise_scale: float = 1.0
     seed: int = 0
+    force_rate_limit_n_per_s: float | None = None
+    sensor_quantisation: float | Sequence[float] | Mapping[str, float] | None = None
+    stroke_limit_m: float | None = None
 
     def __post_init__(self) -> None:
         error = DigitalImplementationError
@@ -112,6 +136,13 @@ class DigitalImplementation:
         for name, unit in (("prewarp_hz", "Hz"), ("force_limit_n", "N"), ("sensor_noise_band_hz", "Hz")):
             if getattr(self, name) is not None:
                 checked[name] = as_positive(name.rsplit("_", 1)[0].replace("_", " "), getattr(self, name), unit, error)
+        if self.force_rate_limit_n_per_s is not None:
+            checked["force_rate_limit_n_per_s"] = as_positive("force rate limit", self.force_rate_limit_n_per_s,
+                                                              "N/s", error)
+        if self.stroke_limit_m is not None:
+            checked["stroke_limit_m"] = as_positive("actuator stroke limit", self.stroke_limit_m, "m", error)
+        if self.sensor_quantisation is not None:
+            checked["sensor_quantisation"] = _checked_quantisation(self.sensor_quantisation)
         if checked.get("prewarp_hz") is not None and checked["prewarp_hz"] >= checked["sample_rate_hz"] / 2:
             raise error(f"prewarp frequency {checked['prewarp_hz']:g} Hz must be below the Nyquist frequency")
         noise = self.sensor_noise_rms
@@ -138,7 +169,37 @@ class DigitalImplementation:
                 "prewarp_hz": self.prewarp_hz, "force_limit_n": self.force_limit_n,
                 "sensor_noise_rms_si": list(noise) if isinstance(noise, tuple) else noise,
                 "sensor_noise_band_hz": self.sensor_noise_band_hz, "sensor_noise_scale": self.sensor_noise_scale,
-                "seed": self.seed}
+                "seed": self.seed, "force_rate_limit_n_per_s": self.force_rate_limit_n_per_s,
+                "sensor_quantisation_si": _quantisation_data(self.sensor_quantisation),
+                "stroke_limit_m": self.stroke_limit_m}
+
+
+def _checked_quantisation(quantisation: object) -> float | tuple[float, ...] | tuple[tuple[str, float], ...]:
+    """``sensor_quantisation`` validated: a positive number, a tuple of positive numbers (one per measured
+    output), or a mapping from the units of :data:`DEFAULT_SENSOR_NOISE_RMS` to positive resolutions
+    (kept as ``(unit, resolution)`` pairs in that order, so that the implementation stays hashable)."""
+    error = DigitalImplementationError
+    if isinstance(quantisation, Mapping):
+        unknown = [key for key in quantisation if key not in DEFAULT_SENSOR_NOISE_RMS]
+        if unknown:
+            raise error(f"sensor quantisation for unknown signal kind {unknown[0]!r}: give it by unit "
+                        f"({', '.join(DEFAULT_SENSOR_NOISE_RMS)})")
+        return tuple((unit, as_positive(f"sensor quantisation of the {unit} signals", quantisation[unit], unit, error))
+                     for unit in DEFAULT_SENSOR_NOISE_RMS if unit in quantisation)
+    if isinstance(quantisation, Sequence) and not isinstance(quantisation, str):
+        if not quantisation:
+            raise error("sensor quantisation: give at least one resolution (None: no quantisation)")
+        return tuple(as_positive("sensor quantisation", value, "", error) for value in quantisation)
+    return as_positive("sensor quantisation", quantisation, "m", error)
+
+
+def _quantisation_data(quantisation: float | tuple | None) -> float | list[float] | dict[str, float] | None:
+    """``sensor_quantisation`` as JSON: a number, a list per measured output, or a dict by unit."""
+    if isinstance(quantisation, tuple):
+        if quantisation and isinstance(quantisation[0], tuple):
+            return dict(quantisation)
+        return list(quantisation)
+    return quantisation
 
 
 def sensor_noise_levels(plant: Plant, implementation: DigitalImplementation) -> np.ndarray:
@@ -154,6 +215,40 @@ def sensor_noise_levels(plant: Plant, implementation: DigitalImplementation) -> 
     if levels.shape != (p,):
         raise DigitalImplementationError(f"{len(levels)} sensor noise levels for {p} measured outputs")
     return np.array(levels, dtype=float)
+
+
+def sensor_resolutions(plant: Plant, implementation: DigitalImplementation) -> np.ndarray:
+    """The quantisation step of each measured output, in its unit (0: read exactly), from the
+    implementation's ``sensor_quantisation`` (see :class:`DigitalImplementation`): all 0 when it is
+    ``None``; by the unit of each signal for a mapping; one number scaled by kind as the default noise
+    levels are (``q * DEFAULT_SENSOR_NOISE_RMS[unit] / DEFAULT_SENSOR_NOISE_RMS["m"]``)."""
+    from ..dynamics import SIGNAL_UNITS
+
+    p = len(plant.output_names)
+    quantisation = implementation.sensor_quantisation
+    units = [SIGNAL_UNITS.get(name, "m") for name in plant.output_names]
+    if quantisation is None:
+        return np.zeros(p)
+    if isinstance(quantisation, tuple) and quantisation and isinstance(quantisation[0], tuple):
+        by_unit = dict(quantisation)
+        return np.array([by_unit.get(unit, 0.0) for unit in units], dtype=float)
+    if isinstance(quantisation, tuple):
+        if len(quantisation) != p:
+            raise DigitalImplementationError(f"{len(quantisation)} sensor quantisation steps for {p} measured outputs")
+        return np.array(quantisation, dtype=float)
+    return np.array([quantisation * DEFAULT_SENSOR_NOISE_RMS[unit] / DEFAULT_SENSOR_NOISE_RMS["m"] for unit in units])
+
+
+def quantise_readings(readings: np.ndarray, resolutions: np.ndarray) -> np.ndarray:
+    """Each reading as the converter gives it, ``q * round(y / q)`` (to the nearest step, ties to
+    even), where its step ``q`` is positive; unchanged where it is 0."""
+    readings = np.asarray(readings, dtype=float)
+    steps = np.asarray(resolutions, dtype=float)
+    quantised = steps > 0.0
+    if not np.any(quantised):
+        return readings
+    safe = np.where(quantised, steps, 1.0)
+    return np.where(quantised, safe * np.round(readings / safe), readings)
 
 
 # --------------------------------------------------------------------------- discretisation
@@ -263,7 +358,16 @@ class DigitalController:
     applied, not the one asked for, and an unstable controller cannot wind up while the command is
     held at the limit). ``B_aw`` is discretised with the controller, as a second input; its direct
     part is left out, since it would close an algebraic loop through the limit: the correction acts
-    through the state, from the next sample on. Below the limit it changes nothing."""
+    through the state, from the next sample on. Below the limit it changes nothing.
+
+    With the implementation's ``force_rate_limit_n_per_s`` the limited command moves from the one
+    before it by at most ``rate * h`` a sample (the first from zero, the force before the loop
+    starts). It acts after the force limit, so that the slew is that between forces the actuator can
+    give (limited the other way round, a command held beyond the limit would wind the rate limiter up
+    and leave the limit late), and before the delay line, which only shifts the sequence in time: the
+    applied forces are the same as had it acted after it, and the command entering the line is the
+    one that will be applied, so the anti-windup sees it at once (``limited`` is then the command
+    after both limits)."""
 
     def __init__(self, realization: StateSpaceRealization, implementation: DigitalImplementation,
                  anti_windup: np.ndarray | None = None) -> None:
@@ -284,14 +388,22 @@ class DigitalController:
         else:
             self.Ad, self.Bd, self.Cd, self.Dd = discretise_controller(realization, implementation)
         self.limit = implementation.force_limit_n
+        rate = implementation.force_rate_limit_n_per_s
+        #: the most the command may change in one sample (N), ``None``: no rate limit
+        self.rate_step = None if rate is None else rate * implementation.sample_time
+        self.previous = np.zeros(realization.n_outputs)
         self.state = np.zeros(self.Ad.shape[0])
         self.pending = [np.zeros(realization.n_outputs) for _ in range(implementation.delay_samples)]
 
     def step(self, sensed: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """From this sample's measurement: the command before the limit, after it, and the command
-        applied now (the limited command of ``delay`` samples ago)."""
+        """From this sample's measurement: the command before the limits, after them (the force limit,
+        then the rate limit), and the command applied now (the limited command of ``delay`` samples
+        ago)."""
         command = self.Cd @ self.state + self.Dd @ sensed
         limited = command if self.limit is None else np.clip(command, -self.limit, self.limit)
+        if self.rate_step is not None:
+            limited = np.clip(limited, self.previous - self.rate_step, self.previous + self.rate_step)
+            self.previous = limited
         self.state = self.Ad @ self.state + self.Bd @ sensed
         if self.anti_windup is not None:
             self.state = self.state + self.anti_windup @ (limited - command)
@@ -539,12 +651,14 @@ def simulate_digital_loop(controller: Controller, duration: float, disturbance: 
 
     The plant runs in continuous time, advanced exactly over each period with the force held
     (zero-order hold) and the disturbance linear between samples (first-order hold). The controller
-    sees the sampled outputs plus the seeded noise, its command is delayed by the implementation's
-    samples and limited to the force limit. ``disturbance(t)`` gives the ``(N, 4)`` wheelset forces
-    at the sample times (s), ``track(t)`` (optional) the track under each wheelset (m, linear
-    between samples like the forces; sensors relative to the track see it directly). Returns the
-    sample times, every output group of the plant but the
-    measured one, the commanded ``u_cmd_i`` (before the limit) and the applied command ``u_i``.
+    sees the sampled outputs plus the seeded noise, quantised when the implementation says so
+    (:func:`quantise_readings`, after the noise), its command is limited to the force limit (and
+    the rate limit, :class:`DigitalController`) and delayed by the implementation's samples.
+    ``disturbance(t)`` gives the ``(N, 4)`` wheelset forces at the sample times (s), ``track(t)``
+    (optional) the track under each wheelset (m, linear between samples like the forces; sensors
+    relative to the track see it directly). Returns the sample times, every output group of the plant
+    but the measured one, the command ``u_cmd_i`` as the computer sends it (after the force limit and the rate
+    limit, before the delay: at the force limit it is the limit) and the applied command ``u_i``.
     Raises :class:`~railcar.errors.DigitalImplementationError` when the loop leaves the linear model:
     for a railcar, a wheelset :data:`WHEELSET_DIVERGENCE_M` off the track centre; for another plant,
     a state grown by :data:`DIVERGENCE_GROWTH` over its largest value in the first tenth of the run.
@@ -583,6 +697,8 @@ def simulate_digital_loop(controller: Controller, duration: float, disturbance: 
     linear = discretize(plant.A, plant.B_disturbance, h, "foh")
     digital = DigitalController(controller.realization, implementation, getattr(controller, "anti_windup", None))
     noise = sensor_noise_samples(plant, implementation, count)
+    resolutions = sensor_resolutions(plant, implementation)
+    quantised = bool(np.any(resolutions > 0.0))
     d = implementation.delay_samples
     wheelset_rows = [i for i, name in enumerate(system.output_names.get("performance", ()))
                      if name in ("y_1", "y_2", "y_3", "y_4")]
@@ -595,6 +711,8 @@ def simulate_digital_loop(controller: Controller, duration: float, disturbance: 
         sensed = plant.C @ x + noise[k]
         if track_inputs is not None:
             sensed = sensed + sensed_track @ track_inputs[k]
+        if quantised:
+            sensed = quantise_readings(sensed, resolutions)
         _, commanded[k], u = digital.step(sensed)
         applied[k] = u
         if k + 1 < count:

@@ -17,7 +17,9 @@ behind the hold, on the plant with the actuators):
   were the controller continuous);
 * the lowest sample rate at which the loop is stable in that sense;
 * the response to the paper's disturbance with the delay, the actuator, the noise and the force
-  limit all present (a sample-by-sample simulation, :class:`LoopPerformance`), for a stable loop.
+  limit all present, and the force rate limit and the quantisation when they are given (a
+  sample-by-sample simulation, :class:`LoopPerformance`), for a stable loop, with the largest
+  actuator stroke (:func:`actuator_strokes`) and the share of samples beyond the stroke limit.
 
 The disturbance is the paper's band-limited noise held at :data:`DISTURBANCE_NOISE_INTERVAL_S`
 whatever the sample rate (one realisation per seed), and its scale is the one that gives the passive
@@ -37,6 +39,7 @@ from ..controllers.base import MIN_DECAY_RATE_PER_S, check_plant_fits
 from ..controllers.sampled import STABLE, TOO_SLOW
 from ..dynamics import RailcarPlant, wheelset_delays
 from ..dynamics.actuator import Actuator
+from ..dynamics.assembly import DOF_NAMES, actuator_force_distribution
 from ..errors import DigitalImplementationError
 from ..excitation import BandLimitedNoise, wheelset_signals
 from ..lti import SimulationResult, delay_margin, disk_margin, loop_at_a_time
@@ -44,8 +47,8 @@ from ..lti.margins import cached_response, sampled_delay_margin, sampled_frequen
 from ..units import as_non_negative
 from .metrics import rms, run_metrics
 
-__all__ = ["DEFAULT_HARDWARE", "Hardware", "LoopPerformance", "PerformanceRun", "PracticalFigures", "loop_response",
-           "practical_figures"]
+__all__ = ["DEFAULT_HARDWARE", "Hardware", "LoopPerformance", "PerformanceRun", "PracticalFigures", "actuator_strokes",
+           "loop_response", "practical_figures", "stroke_figures"]
 
 #: The frequency grid (rad/s) of the continuous margins: wide enough for the paper's fast poles (2e4 rad/s).
 MARGIN_FREQUENCIES = np.logspace(-2, 6, 1601)
@@ -60,7 +63,8 @@ DISTURBANCE_NOISE_INTERVAL_S = 1.0e-3
 @dataclass(frozen=True)
 class Hardware:
     """The constraints of a real vehicle: the actuators (``None``: the paper's ideal force) and the
-    digital implementation (sample rate, delay, discretisation, force limit, sensor noise)."""
+    digital implementation (sample rate, delay, discretisation, force limit, sensor noise, and the
+    options off by default: force rate limit, sensor quantisation, actuator stroke limit)."""
 
     actuator: Actuator | None = field(default_factory=Actuator)
     implementation: DigitalImplementation = field(default_factory=DigitalImplementation)
@@ -77,6 +81,34 @@ class Hardware:
 #: Defaults of a real vehicle (docs/hardware.md): a 20 Hz first-order actuator per wheelset, 1 kHz,
 #: one sample of computation delay, zero-order hold, 10 kN force limit, micrometre sensor noise.
 DEFAULT_HARDWARE = Hardware()
+
+
+def actuator_strokes(plant: RailcarPlant, states: np.ndarray) -> np.ndarray:
+    """The stroke of each actuator (m, ``samples x 4``) at the plant's ``states`` (``samples x`` its
+    states): the lateral displacement of wheelset i relative to its bogie frame at the axle box, where
+    the actuator is mounted (the wheelset's longitudinal position, axle height ``h_5`` below the bogie's
+    CG), ``y_i - (y_b + x_i alpha_b + h_5 theta_b)``. The actuator spans the wheelset and its frame
+    whether or not its reaction is modelled on the frame (:mod:`railcar.dynamics.actuator`; the paper's
+    force has no reaction, but the actuator is still there): it is the displacement the actuator's
+    force works through, the virtual work of ``f_i`` with its reaction on the frame, so it is read off
+    :func:`~railcar.dynamics.assembly.actuator_force_distribution` with the reaction (column i is its
+    gradient in the DOFs)."""
+    states = np.atleast_2d(np.asarray(states, dtype=float))
+    positions = [list(plant.state_names).index(name) for name in DOF_NAMES]
+    distribution = actuator_force_distribution(plant.vehicle, reaction_on_bogie=True)
+    return states[:, positions] @ distribution
+
+
+def stroke_figures(plant: RailcarPlant, states: np.ndarray, stroke_limit_m: float | None
+                   ) -> tuple[float, float | None]:
+    """The largest stroke of any actuator over ``states`` (m, :func:`actuator_strokes`) and, with a
+    ``stroke_limit_m``, the share of the samples at which an actuator's stroke is beyond it (the
+    largest over the actuators; ``None`` without a limit)."""
+    strokes = np.abs(actuator_strokes(plant, states))
+    peak = float(np.max(strokes)) if strokes.size else 0.0
+    if stroke_limit_m is None:
+        return peak, None
+    return peak, float(np.max(np.mean(strokes > stroke_limit_m, axis=0))) if strokes.size else 0.0
 
 
 def loop_response(controller: Controller, plant: RailcarPlant):
@@ -99,7 +131,10 @@ class LoopPerformance:
     peak and rms displacement, the car body's rms and peak lateral acceleration, the rms (largest
     over the actuators) and peak applied force, whether a command reached the force limit and the
     fraction of the samples at which it did (largest over the actuators), and the disturbance's
-    scale (N per unit of the noise)."""
+    scale (N per unit of the noise); the largest actuator stroke (:func:`actuator_strokes`) and,
+    with a stroke limit, whether a stroke went beyond it (the run is then beyond the hardware: no end
+    stop is modelled) and the fraction of the samples at which it did (largest over the actuators;
+    ``False`` and 0 without a limit, as for the force)."""
 
     front_wheelset_peak_displacement_m: float
     front_wheelset_rms_displacement_m: float
@@ -110,6 +145,9 @@ class LoopPerformance:
     force_limit_reached: bool
     fraction_at_force_limit: float
     disturbance_scale_n: float
+    peak_stroke_m: float | None = None
+    beyond_stroke_limit: bool = False
+    fraction_beyond_stroke_limit: float = 0.0
 
     def to_dict(self) -> dict[str, float | bool]:
         return dataclasses.asdict(self)
@@ -292,6 +330,7 @@ def _performance(controller: Controller, plant: RailcarPlant, implementation: Di
     if implementation.force_limit_n is not None:
         commands = np.column_stack([run.signal(f"u_cmd_{i}") for i in actuators])
         fraction = float(np.max(np.mean(np.abs(commands) >= implementation.force_limit_n, axis=0)))
+    peak_stroke, beyond = stroke_figures(plant, run.states, implementation.stroke_limit_m)
     performance = LoopPerformance(
         front_wheelset_peak_displacement_m=metrics["front_wheelset_peak_displacement_m"],
         front_wheelset_rms_displacement_m=metrics["front_wheelset_rms_displacement_m"],
@@ -299,5 +338,6 @@ def _performance(controller: Controller, plant: RailcarPlant, implementation: Di
         car_peak_lateral_acceleration_m_s2=metrics["car_peak_lateral_acceleration_m_s2"],
         control_force_rms_n=max(rms(run.signal(f"u_{i}")) for i in actuators),
         peak_control_force_n=metrics["peak_control_force_n"],
-        force_limit_reached=fraction > 0.0, fraction_at_force_limit=fraction, disturbance_scale_n=scale)
+        force_limit_reached=fraction > 0.0, fraction_at_force_limit=fraction, disturbance_scale_n=scale,
+        peak_stroke_m=peak_stroke, beyond_stroke_limit=bool(beyond), fraction_beyond_stroke_limit=beyond or 0.0)
     return PerformanceRun(performance, "", run)

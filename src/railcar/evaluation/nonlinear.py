@@ -443,10 +443,15 @@ def simulate_nonlinear_sampled(loop: NonlinearLoop, implementation: DigitalImple
     does for the linear plant). The controller runs discretised, exactly as on the vehicle; between
     samples the car and its actuators, whose fastest modes (a few hundred 1/s) are slow against the
     sample period, are integrated by :data:`HELD_METHOD` with its error control, usually one step
-    per period. The loop's own force limit is not used: the implementation's is."""
+    per period. The loop's own force limit is not used: the implementation's is.
+
+    With the implementation's force rate limit or sensor quantisation, the readings are quantised
+    after the noise (:func:`~railcar.controllers.sampled.quantise_readings`) and the command rate
+    limited by :meth:`DigitalController.step <railcar.controllers.sampled.DigitalController.step>`
+    itself: the run takes this loop in Python, not the compiled one (which has neither)."""
     from scipy.integrate import solve_ivp
 
-    from ..controllers.sampled import DigitalController, sensor_noise_samples
+    from ..controllers.sampled import DigitalController, quantise_readings, sensor_noise_samples, sensor_resolutions
 
     if loop.controller is None:
         raise SimulationError("a sampled run needs a controller")
@@ -461,14 +466,19 @@ def simulate_nonlinear_sampled(loop: NonlinearLoop, implementation: DigitalImple
     states, commanded, applied = np.zeros((count, n_p)), np.zeros((count, r)), np.zeros((count, r))
     tolerance = loop.absolute_tolerance(rtol)[:n_p]
     evaluations = 0
-    if loop.kernel is not None and HELD_METHOD == "RK45":  # the whole run in one compiled call, the same numbers
-        return _sampled_compiled(loop, digital, time, z, noise, tolerance, rtol)
+    resolutions = sensor_resolutions(loop.plant, implementation)
+    quantised = bool(np.any(resolutions > 0.0))
+    compiled_has_it = not quantised and implementation.force_rate_limit_n_per_s is None
+    if loop.kernel is not None and HELD_METHOD == "RK45" and compiled_has_it:
+        return _sampled_compiled(loop, digital, time, z, noise, tolerance, rtol)  # one compiled call, same numbers
     for k in range(count):
         states[k] = z
         sensed = loop.sensor_output @ z + noise[k]
         track = loop._track(time[k])
         if loop.sensor_track is not None and track is not None:
             sensed = sensed + loop.sensor_track @ track
+        if quantised:
+            sensed = quantise_readings(sensed, resolutions)
         commanded[k], _, u = digital.step(sensed)
         applied[k] = u if loop.actuator is None else loop.C_a @ z[loop.car.n_states:]
         if k + 1 == count:

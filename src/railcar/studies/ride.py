@@ -39,6 +39,7 @@ from ..dynamics.plant import RELATIVE_DISPLACEMENTS, RailcarPlant
 from ..errors import DigitalImplementationError, DisturbanceError, ExperimentError, ModelRangeWarning, RailcarError
 from ..evaluation import DEFAULT_HARDWARE, Hardware
 from ..evaluation.comfort import mean_comfort_lateral, sperling_rms, sperling_wz, weight_signal
+from ..evaluation.hardware import actuator_strokes
 from ..evaluation.metrics import rms
 from ..evaluation.ride import (
     DEFAULT_FLANGE_CLEARANCE_M,
@@ -135,7 +136,12 @@ class RideSimulation:
     """The figures of one seeded simulation (:func:`simulate_ride`), after the start from rest: the worst
     floor point and wheelset, SI units. ``n_mv`` is ``None`` when less than one 5 s window is left;
     ``force_limit_fraction`` (the share of samples at which a commanded force reached the limit) is
-    there only for an active controller with a force limit."""
+    there only for an active controller with a force limit. With a stroke limit, for an active
+    controller, ``peak_stroke_m`` (the largest actuator stroke, wheelset relative to its bogie frame,
+    :func:`~railcar.evaluation.hardware.actuator_strokes`), ``stroke_limit_fraction`` (the share of
+    samples at which a stroke is beyond the limit, over the same samples as the force limit's) and
+    ``beyond_stroke_limit`` (whether any is: the run is then beyond the hardware, no end stop being
+    modelled)."""
 
     duration_s: float
     time_step_s: float
@@ -148,12 +154,17 @@ class RideSimulation:
     flange_contact_fraction: float
     control_force_rms_n: float
     force_limit_fraction: float | None = None
+    peak_stroke_m: float | None = None
+    stroke_limit_fraction: float | None = None
+    beyond_stroke_limit: bool | None = None
 
     def to_dict(self) -> dict[str, Any]:
-        """The figures by name, in the order above (``force_limit_fraction`` only where there is one)."""
+        """The figures by name, in the order above (``force_limit_fraction`` and the stroke's only where
+        there are some)."""
         data = {item.name: getattr(self, item.name) for item in fields(self)}
-        if self.force_limit_fraction is None:
-            del data["force_limit_fraction"]
+        for name in ("force_limit_fraction", "peak_stroke_m", "stroke_limit_fraction", "beyond_stroke_limit"):
+            if data[name] is None:
+                del data[name]
         return data
 
 
@@ -338,7 +349,9 @@ def simulate_ride(controller: Controller | None, plant: RailcarPlant, track: Tra
                   config: RideConfig) -> tuple[RideSimulation | SimulationFailure | None, bool | None]:
     """The seeded simulation on ``track`` for ``config.duration_s`` through the hardware of
     ``config``: the passive car (``controller`` ``None``, on the bare ``plant``) in continuous time,
-    an active controller through its digital implementation (sampled, delayed, noisy, force-limited).
+    an active controller through its digital implementation (sampled, delayed, noisy, force-limited;
+    rate-limited and quantised when the hardware says so), with its actuators' strokes against the
+    hardware's stroke limit when it has one.
     Returns (its figures, or why it failed, or ``None`` for an unstable sampled loop; whether the
     sampled loop is stable, ``None`` for the passive car)."""
     speed = plant.speed_m_s
@@ -375,6 +388,11 @@ def simulate_ride(controller: Controller | None, plant: RailcarPlant, track: Tra
     if controller is not None and limit is not None:
         commanded = np.column_stack([run.signal(f"u_cmd_{i}") for i in range(1, 5)])
         at_limit = float(np.mean(np.any(np.abs(commanded) >= limit, axis=1)))
+    peak_stroke, beyond_stroke = None, None
+    if controller is not None and implementation.stroke_limit_m is not None:
+        strokes = np.abs(actuator_strokes(plant, run.states))
+        peak_stroke = float(np.max(strokes))
+        beyond_stroke = float(np.mean(np.any(strokes > implementation.stroke_limit_m, axis=1)))
     figures = RideSimulation(
         duration_s=config.duration_s, time_step_s=dt, settling_s=settle * dt,
         car_lateral_acc_rms_m_s2=max(rms(x) for x in floor.values()),
@@ -385,7 +403,8 @@ def simulate_ride(controller: Controller | None, plant: RailcarPlant, track: Tra
         wheelset_track_relative_rms_m=max(rms(x) for x in relative.values()),
         flange_contact_fraction=max(float(np.mean(np.abs(x) > clearance)) for x in relative.values()),
         control_force_rms_n=max((rms(f[settle:]) for f in forces), default=0.0),
-        force_limit_fraction=at_limit)
+        force_limit_fraction=at_limit, peak_stroke_m=peak_stroke, stroke_limit_fraction=beyond_stroke,
+        beyond_stroke_limit=None if beyond_stroke is None else beyond_stroke > 0.0)
     return figures, stable
 
 
