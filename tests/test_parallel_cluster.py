@@ -26,7 +26,7 @@ def local_cluster(workers: int):
     from dask.distributed import LocalCluster
 
     return LocalCluster(n_workers=workers, processes=True, threads_per_worker=1, host="127.0.0.1",
-                        dashboard_address=None)
+                        dashboard_address="127.0.0.1:0")
 
 
 def lose_worker(cluster, name) -> None:

@@ -28,7 +28,7 @@ def test_one_worker_two_workers_and_dask_give_the_same_study():
     serial = run_hunting(vehicle, HuntingConfig(**SHORT), progress=steps.append).to_dict()
     assert sum(steps) == hunting_steps(HuntingConfig(**SHORT))  # every task's steps reported once
     pooled = run_hunting(vehicle, HuntingConfig(**SHORT, workers=2)).to_dict()
-    with LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None) as cluster:
+    with LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address="127.0.0.1:0") as cluster:
         on_dask = run_hunting(vehicle, HuntingConfig(**SHORT, scheduler=cluster.scheduler_address)).to_dict()
     text = json.dumps(serial, sort_keys=True, default=str)
     assert text == json.dumps(pooled, sort_keys=True, default=str) == json.dumps(on_dask, sort_keys=True, default=str)
