@@ -20,6 +20,7 @@ from railcar.errors import ExperimentError, ParallelError
 from railcar.evaluation import DEFAULT_HARDWARE
 from railcar.output.robustness import robustness_csv
 from railcar.studies import design_controller
+from railcar.studies.ride import design_track_named
 from railcar.studies.robustness import RobustnessConfig, closed_loop_critical_speed, evaluate_vehicle, run_robustness
 from railcar.units import kmh_to_m_s
 from railcar.vehicle import load_uncertainty
@@ -43,7 +44,9 @@ def test_rows_agree_with_python_control(small, default_vehicle):
     samples = model.sample(default_vehicle, 12, seed=0)
     vehicle = samples.vehicle(default_vehicle, 5)
     plant = build_plant(vehicle, SPEED, "wheelset", DEFAULT_HARDWARE.actuator)
-    lqg = design_controller("lqg", default_vehicle, SPEED, DEFAULT_HARDWARE)
+    # designed as the sweep designs it: for its design track (erri-low by default)
+    lqg = design_controller("lqg", default_vehicle, SPEED, DEFAULT_HARDWARE,
+                            design_track_named(small.config.design_track))
     names = list(plant.performance_names)
     rows = [names.index(f"y_{w}") for w in "1234"] + [names.index(f"f_{w}") for w in "1234"]
     G = control.ss(plant.A, np.hstack([plant.B, plant.B_disturbance]), np.vstack([plant.C, plant.C_performance[rows]]),
@@ -129,7 +132,9 @@ def test_the_same_seed_gives_the_same_table_here_on_processes_and_on_dask(defaul
     config = RobustnessConfig(samples=30, controllers=("passive", "non-colocated", "lqg"), **QUICK)
     serial = robustness_csv(run_robustness(default_vehicle, config))
     pooled = robustness_csv(run_robustness(default_vehicle, RobustnessConfig(**{**config.__dict__, "workers": 2})))
-    with LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None) as cluster:
+    # the dashboard on a free loopback port: the default 8787 may be another cluster's
+    with LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1",
+                      dashboard_address="127.0.0.1:0") as cluster:
         on_dask = robustness_csv(run_robustness(default_vehicle, RobustnessConfig(
             **{**config.__dict__, "scheduler": cluster.scheduler_address})))
     assert serial == pooled == on_dask

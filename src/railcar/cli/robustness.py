@@ -21,6 +21,9 @@ from ..parallel import check_scheduler_address, check_workers
 from ..studies.robustness import (
     DEFAULT_ROBUSTNESS_CONTROLLERS,
     MAX_REAL,
+    NONLINEAR_BISECTION_STEPS,
+    NONLINEAR_RANGE_M_S,
+    NONLINEAR_STEP_M_S,
     STORE_NAME,
     RobustnessConfig,
     RobustnessResult,
@@ -31,6 +34,7 @@ from ..studies.robustness import (
 from ..vehicle.uncertainty import SAMPLING_METHODS
 from .common import (
     HARDWARE_OPTIONS,
+    MAX_SWEEP_SPEEDS,
     StudyOutput,
     cases_from_options,
     controller_options,
@@ -42,6 +46,8 @@ from .common import (
     kmh,
     not_with,
     params_option,
+    range_end,
+    refuse_count,
     run_study,
     speed_list,
     text_cell,
@@ -84,6 +90,17 @@ SCHEDULED_TRACK_SECONDS = 200.0
 #: A design over uncertain cars (``--robust-cars``), s: LQG's eight candidates each designed and judged
 #: on the cars, measured as :data:`ROW_SECONDS` (17 to 31 s on 5 and 10 cars), rounded up.
 ROBUST_DESIGN_SECONDS = 40.0
+#: Computing time of the nonlinear critical speed's search (``--nonlinear``) per second of the car
+#: simulated, s/s, for the passive car and for a controller run through the hardware (sampled) or
+#: continuous: ``time.process_time`` (CPU time) of :func:`~railcar.studies.robustness.nonlinear_critical_speed`
+#: over the time it simulates (the hunting start's settling, then settling and measuring at every speed
+#: of the range and every bisection step), with the default search (100 to 500 km/h in 20 km/h steps,
+#: 5 bisections, 6 + 2 s a speed: 214 s simulated) on samples of the default uncertainty model, on the
+#: 2-core machine this project is developed on, rounded up: the passive car 0.0085 (the median of 11
+#: samples, 1.6 to 3.1 s a search); LQG on wheelset sensors (the paper's design) through the hardware
+#: 0.0165 (the median of 4 samples, 3.2 to 3.7 s); continuous, LQG 0.19 (LSODA: 19.8 s for 102 s
+#: simulated on the nominal car).
+NONLINEAR_SECONDS_PER_SIMULATED_S = {"passive": 0.01, "sampled": 0.02, "continuous": 0.2}
 
 
 def _method(label: str) -> str:
@@ -92,12 +109,28 @@ def _method(label: str) -> str:
     return controller_case(label).method
 
 
+def nonlinear_seconds(config: RobustnessConfig) -> float:
+    """Computing time of one sample's nonlinear critical speeds (``--nonlinear``), s: for each
+    controller the time the search simulates at most (every speed of the range and every bisection step)
+    at :data:`NONLINEAR_SECONDS_PER_SIMULATED_S`; 0 without the nonlinear car."""
+    if not config.nonlinear:
+        return 0.0
+    search = config.hunting_config()
+    simulated = search.settle_s + (len(search.speeds_m_s) + search.bisection_steps) * (
+        search.settle_s + search.measure_s)
+    rates = NONLINEAR_SECONDS_PER_SIMULATED_S
+    controlled = rates["sampled"] if config.sampled else rates["continuous"]
+    return simulated * sum(rates["passive"] if _method(label) == "passive" else controlled
+                           for label in config.controllers)
+
+
 def sample_seconds(config: RobustnessConfig) -> float:
     """Computing time of one sample on one process, s: a row per controller and speed
-    (:data:`ROW_SECONDS`, and :data:`RIDE_ROW_SECONDS` more each with ``ride_track``)."""
+    (:data:`ROW_SECONDS`, and :data:`RIDE_ROW_SECONDS` more each with ``ride_track``), and with the
+    nonlinear car its critical speeds (:func:`nonlinear_seconds`)."""
     ride = RIDE_ROW_SECONDS if config.ride_track is not None else 0.0
     return len(config.speeds_m_s) * sum(ROW_SECONDS.get(_method(label), UNMEASURED_ROW_SECONDS) + ride
-                                        for label in config.controllers)
+                                        for label in config.controllers) + nonlinear_seconds(config)
 
 
 def fixed_seconds(config: RobustnessConfig) -> float:
@@ -144,6 +177,30 @@ def finished_samples(out_dir: str | os.PathLike[str]) -> int:
         while block := stream.read(1 << 20):
             count += block.count(b"\n")
     return max(count - 1, 0)  # a last line without its newline is one a killed run was writing
+
+
+def _nonlinear_search(text: str | None, bisection: int | None) -> dict[str, float | int | None]:
+    """The settings of ``--nonlinear-speeds FROM:TO:STEP`` (km/h) and ``--nonlinear-bisection N``, each
+    refused in one line naming the option and the value."""
+    settings: dict[str, float | int | None] = {"nonlinear_bisection_steps": bisection}
+    if bisection is not None and bisection < 0:
+        raise ExperimentError(f"--nonlinear-bisection must be a number of bisection steps, 0 or more, got {bisection}")
+    if text is None:
+        return settings
+    try:
+        low, high, step = (float(part) for part in text.split(":"))
+    except ValueError:
+        raise ExperimentError(f"--nonlinear-speeds must be FROM:TO:STEP in km/h, got {text!r}") from None
+    low_m_s, high_m_s = range_end(low, "--nonlinear-speeds", text), range_end(high, "--nonlinear-speeds", text)
+    step_m_s = km_h_to_m_s(step, "--nonlinear-speeds", plausible=False)
+    if high_m_s <= low_m_s:
+        raise ExperimentError(f"--nonlinear-speeds {text}: the search runs down from TO to FROM, so TO must be above "
+                              "FROM")
+    from ..dynamics.stability import grid_count
+
+    refuse_count(grid_count(low_m_s, high_m_s, step_m_s), MAX_SWEEP_SPEEDS, f"--nonlinear-speeds {text}",
+                 "each speed is a simulation of every car with every controller: give a larger STEP")
+    return settings | {"nonlinear_from_m_s": low_m_s, "nonlinear_to_m_s": high_m_s, "nonlinear_step_m_s": step_m_s}
 
 
 def _max_hours(context: click.Context, parameter: click.Parameter, value: float | None) -> float | None:
@@ -241,6 +298,15 @@ def _warn_failed(result: RobustnessResult, config: RobustnessConfig) -> None:
               f"[default: {DEFAULTS.corners}]")
 @click.option("--no-speed-search", is_flag=True, default=False,
               help="skip the closed-loop critical speeds and the stability map")
+@click.option("--nonlinear", is_flag=True, default=False,
+              help="also each car's nonlinear critical speed with each controller (as railcar hunting finds it: "
+                   "started hunting, the speed lowered, then bisection; the controllers through the hardware)")
+@click.option("--nonlinear-speeds", default=None, metavar="FROM:TO:STEP",
+              help=f"the nonlinear search's range and step [km/h], holding the design speed  [default: "
+                   f"{kmh(NONLINEAR_RANGE_M_S[0])}:{kmh(NONLINEAR_RANGE_M_S[1])}:{kmh(NONLINEAR_STEP_M_S)}]")
+@click.option("--nonlinear-bisection", type=int, default=None, metavar="N",
+              help=f"bisection steps of the nonlinear critical speed (to STEP / 2^N)  "
+                   f"[default: {NONLINEAR_BISECTION_STEPS}]")
 @click.option("--workers", type=int, default=None, help="local worker processes  [default: 1]")
 @click.option("--scheduler", default=None, metavar="ADDRESS", help="a Dask scheduler, tcp://host:port")
 @click.option("--seed", type=int, default=None, help="seed of the samples  [default: 0]")
@@ -256,13 +322,20 @@ def _warn_failed(result: RobustnessResult, config: RobustnessConfig) -> None:
 def robustness(samples: int | None, uncertainty: str | None, method: str | None, controllers: str | None,
                sensors: str | None, speed: float | None, speeds: str | None, ride_track: str | None,
                design_track: str | None, robust_cars: int | None, no_worst_case: bool, corners: int | None,
-               no_speed_search: bool, workers: int | None, scheduler: str | None, seed: int | None,
+               no_speed_search: bool, nonlinear: bool, nonlinear_speeds: str | None, nonlinear_bisection: int | None,
+               workers: int | None, scheduler: str | None, seed: int | None,
                out_dir: str | None, resume: bool, max_hours: float | None, vehicle_source: str | None,
                as_json: bool, **hardware: object) -> None:
     """Fixed controllers (designed on the nominal vehicle) over uncertain vehicles: stability, sampled
-    loop, eps_0, H2 figures, worst case, closed-loop critical speeds."""
+    loop, eps_0, H2 figures, worst case, closed-loop critical speeds; with --nonlinear the nonlinear
+    critical speed of each car."""
     if resume and out_dir is None:
         raise click.UsageError("--resume needs --out (the folder of the sweep to continue)")
+    if not nonlinear:
+        for name, option in (("nonlinear_speeds", "--nonlinear-speeds"),
+                             ("nonlinear_bisection", "--nonlinear-bisection")):
+            not_with(name, option, "without --nonlinear", "it is a setting of the nonlinear critical speed's search")
+    search = _nonlinear_search(nonlinear_speeds, nonlinear_bisection) if nonlinear else {}
     if no_worst_case:
         not_with("corners", "--corners", "with --no-worst-case", "the corners are where the worst-case search "
                  "starts")
@@ -287,6 +360,7 @@ def robustness(samples: int | None, uncertainty: str | None, method: str | None,
         "ride_track": ride_track, "design_track": design_track, "robust_cars": robust_cars,
         "worst_case": not no_worst_case, "corners": corners,
         "critical_speeds": not no_speed_search, "stability_map": not no_speed_search,
+        "nonlinear": nonlinear or None, **search,
         "workers": workers, "scheduler": scheduler,
         "hardware": hardware_from_options({key: hardware[key] for key in HARDWARE_OPTIONS}),
     }
@@ -314,5 +388,26 @@ def robustness(samples: int | None, uncertainty: str | None, method: str | None,
                    f"{text_cell(s['worst_max_real_eigenvalue']):>9} "
                    f"{text_cell(worst_case.get(MAX_REAL.key)):>9} "
                    f"{text_cell(s.get('fraction_sampled_stable')):>8} {critical:>16}")
+    if config.nonlinear:
+        _echo_nonlinear(config, data)
     if written:
         click.echo(f"wrote {len(written)} files to {out_dir}: {', '.join(path.name for path in written)}")
+
+
+def _echo_nonlinear(config: RobustnessConfig, data: dict) -> None:
+    """The nonlinear critical speeds' distribution of each controller, in km/h, and the fraction of the
+    cars hunting below the design speed."""
+    from ..output.robustness import nonlinear_percentile_text
+
+    search = config.hunting_config()
+    resolution = kmh(search.step_m_s / 2**search.bisection_steps)
+    click.echo(f"nonlinear critical speed [km/h] (searched from {kmh(search.to_m_s)} down to {kmh(search.from_m_s)}, "
+               f"to {resolution} km/h), cars hunting below {kmh(config.design_speed_m_s)} km/h:")
+    click.echo(f"  {'controller':30} {'p5':>8} {'p50':>8} {'p95':>8} {'below':>7}  outside the range / failed")
+    for s in data["controllers"]:
+        counts = s.get("nonlinear_critical_status_counts") or {}
+        cells = [nonlinear_percentile_text(s, f"p{p}") for p in (5, 50, 95)]
+        click.echo(f"  {s['controller']:30} {cells[0]:>8} {cells[1]:>8} {cells[2]:>8} "
+                   f"{text_cell(s.get('fraction_nonlinear_hunting_below_design_speed')):>7}  "
+                   f"{counts.get('hunting_at_lowest', 0)} at or below, {counts.get('no_hunting', 0)} above, "
+                   f"{counts.get('failed', 0)} failed")

@@ -25,6 +25,7 @@ from ..studies.robustness import (
     H2_FORCE,
     H2_WHEELSET,
     MAX_REAL,
+    NONLINEAR_CRITICAL,
     Metric,
     RobustnessResult,
 )
@@ -127,6 +128,8 @@ def robustness_markdown(result: RobustnessResult) -> str:
                 sampled = entry.get("fraction_sampled_stable")
                 cells.append(cell(entry["fraction_stable"]) + (f" ({cell(sampled)})" if sampled is not None else ""))
             lines.append(f"| {s['controller']} | " + " | ".join(cells) + " |")
+    if c.nonlinear:
+        lines += nonlinear_markdown(result)
     for s in data["controllers"]:
         worst_case = s.get("worst_case")
         if worst_case:
@@ -134,6 +137,43 @@ def robustness_markdown(result: RobustnessResult) -> str:
             lines += ["", f"Worst case of {s['controller']}: max Re {worst_case[MAX_REAL.key]:.4g} {MAX_REAL.unit} "
                       f"at {changed}."]
     return "\n".join(lines) + "\n"
+
+
+def nonlinear_percentile_text(summary: dict, percentile: str) -> str:
+    """A percentile of a controller's nonlinear critical speeds in km/h, or where it lies when among the
+    cars outside the search range (``< 100``: at or below the lowest speed searched; ``> 500``: above the
+    highest)."""
+    value = (summary.get(NONLINEAR_CRITICAL.percentiles) or {}).get(percentile)
+    if value is not None:
+        return f"{m_s_to_kmh(value):.1f}"
+    side = (summary.get("nonlinear_percentiles_outside_range") or {}).get(percentile)
+    low, high = summary.get("nonlinear_search_range_m_s") or (None, None)
+    if side == "below" and low is not None:
+        return f"<= {m_s_to_kmh(low):g}"
+    if side == "above" and high is not None:
+        return f"> {m_s_to_kmh(high):g}"
+    return "-"
+
+
+def nonlinear_markdown(result: RobustnessResult) -> list[str]:
+    """The lines of the nonlinear critical speeds' table (``--nonlinear``)."""
+    c = result.config
+    search = c.hunting_config()
+    design = m_s_to_kmh(c.design_speed_m_s)
+    lines = ["", f"Nonlinear critical speed (the lowest speed at which the car, started hunting, keeps a limit cycle; "
+             f"searched from {m_s_to_kmh(search.to_m_s):g} down to {m_s_to_kmh(search.from_m_s):g} km/h in steps of "
+             f"{m_s_to_kmh(search.step_m_s):g} km/h, then {search.bisection_steps} bisection steps, to "
+             f"{m_s_to_kmh(search.step_m_s / 2**search.bisection_steps):.3g} km/h; the controllers "
+             f"{'through the hardware' if c.sampled else 'continuous, with the force limit'}):", "",
+             f"| controller | p5 [km/h] | p50 [km/h] | p95 [km/h] | hunting below {design:g} km/h | at or below the "
+             "range | above the range | failed |", "|---|---|---|---|---|---|---|---|"]
+    for s in result.to_dict()["controllers"]:
+        counts = s.get("nonlinear_critical_status_counts") or {}
+        lines.append(f"| {s['controller']} | " + " | ".join(nonlinear_percentile_text(s, f"p{p}") for p in (5, 50, 95))
+                     + f" | {cell(s.get('fraction_nonlinear_hunting_below_design_speed'))} "
+                     f"| {counts.get('hunting_at_lowest', 0)} | {counts.get('no_hunting', 0)} "
+                     f"| {counts.get('failed', 0)} |")
+    return lines
 
 
 def eigenvalue_figure(result: RobustnessResult) -> Figure:

@@ -66,7 +66,8 @@ from ..units import as_positive, kmh_to_m_s, m_s_to_kmh
 from ..vehicle import VehicleParameters
 from .designs import design_controller
 
-__all__ = ["HuntingConfig", "HuntingResult", "LimitCycle", "hunting_steps", "run_hunting"]
+__all__ = ["HuntingConfig", "HuntingResult", "LimitCycle", "NonlinearCriticalSearch", "hunting_steps", "run_hunting",
+           "search_nonlinear_critical"]
 
 #: Below this amplitude (m) the car is at rest: a thousandth of the flange clearance.
 REST_AMPLITUDE_M = 1e-5
@@ -383,12 +384,68 @@ def _conicity_curve(vehicle: VehicleParameters, car: NonlinearCar) -> dict[str, 
             "equivalent_conicity": result.equivalent_conicity.tolist()}
 
 
+@dataclass(frozen=True)
+class NonlinearCriticalSearch:
+    """The branch down in speed and its bisection (:func:`search_nonlinear_critical`).
+
+    ``critical_speed_m_s`` is the lowest speed at which the car still keeps a limit cycle (a hunting
+    motion, :attr:`LimitCycle.hunting`), to ``bracket_m_s``: the car hunts at its upper end and comes
+    to rest at its lower end, ``step_m_s / 2**bisection_steps`` wide. Without a bracket: ``None`` when
+    the car hunts at no speed of the branch (its critical speed, if any, is above ``to_m_s``), the
+    lowest speed of the branch when it still hunts there (its critical speed is at or below it)."""
+
+    hunting_start: np.ndarray
+    branch: tuple[LimitCycle, ...]
+    states: tuple[np.ndarray, ...]
+    critical_speed_m_s: float | None
+    bracket_m_s: tuple[float, float] | None
+
+
+def search_nonlinear_critical(vehicle: VehicleParameters, config: HuntingConfig, controller: Controller | None,
+                              progress: Callable[[int], object] | None = None, car: NonlinearCar | None = None
+                              ) -> NonlinearCriticalSearch:
+    """The nonlinear critical speed of ``vehicle`` with ``controller`` (``None``: the passive car) as
+    :func:`run_hunting` finds it (module docstring): the passive car started in the shape of its linear
+    hunting mode just into flange contact at ``config.to_m_s`` and run ``settle_s`` (the hunting start);
+    from it, each speed of :attr:`HuntingConfig.speeds_m_s` downwards run ``settle_s + measure_s`` through
+    :func:`run_loop` (the controller sampled as the hardware's implementation when ``config.sampled``) from
+    the final state of the speed above if that one hunted, else from the hunting start; then
+    ``bisection_steps`` bisections between the lowest speed of the last run of hunting speeds and the
+    one below it, each from the hunting state. Advances ``progress`` once for the start, once per speed
+    and once per bisection step."""
+    advance = functools.partial(_report, progress, 1)
+    car = car if car is not None else NonlinearCar(vehicle)
+    limit = config.hardware.implementation.force_limit_n
+
+    def loop_at(speed: float, active: Controller | None = controller) -> NonlinearLoop:
+        if active is None:
+            return NonlinearLoop(car, speed)
+        return NonlinearLoop(car, speed, active, actuator=config.hardware.actuator, force_limit_n=limit)
+
+    # the large disturbance every search starts from: the passive car hunting at the top speed
+    hunting_start = simulate_nonlinear(loop_at(config.to_m_s, None), config.settle_s,
+                                       hunting_mode_state(vehicle, car, config.to_m_s, config.initial_displacement_m),
+                                       output_dt_s=OUTPUT_DT_S, method=PASSIVE_METHOD).final_state
+    advance()
+    branch: list[LimitCycle] = []
+    states: list[np.ndarray] = []
+    state = hunting_start
+    for speed in config.speeds_m_s:
+        run = run_loop(loop_at(float(speed)), config.settle_s + config.measure_s, state, config)
+        cycle = measure_motion(run, float(speed), config.measure_s)
+        branch.append(cycle)
+        states.append(run.final_state)
+        state = run.final_state if cycle.hunting else hunting_start
+        advance()
+    critical, bracket = _nonlinear_critical(branch, states, loop_at, config, advance)
+    return NonlinearCriticalSearch(hunting_start, tuple(branch), tuple(states), critical, bracket)
+
+
 def run_hunting(vehicle: VehicleParameters, config: HuntingConfig | None = None,
                 progress: Callable[[int], object] | None = None) -> HuntingResult:
     """The hunting analysis of the module docstring for ``config.controller`` on ``vehicle``."""
     config = config or HuntingConfig()
 
-    advance = functools.partial(_report, progress, 1)
     car = NonlinearCar(vehicle)
     controller = _design(config.controller, vehicle, config)
     limit = config.hardware.implementation.force_limit_n
@@ -408,22 +465,9 @@ def run_hunting(vehicle: VehicleParameters, config: HuntingConfig | None = None,
             return sampled_instability(reference, implementation, v)
 
     linear = linear_critical_speed(loop_at, instability=instability)
-    # the large disturbance every search starts from: the passive car hunting at the top speed
-    hunting_start = simulate_nonlinear(loop_at(config.to_m_s, None), config.settle_s,
-                                       hunting_mode_state(vehicle, car, config.to_m_s, config.initial_displacement_m),
-                                       output_dt_s=OUTPUT_DT_S, method=PASSIVE_METHOD).final_state
-    advance()
-    branch: list[LimitCycle] = []
-    states: list[np.ndarray] = []
-    state = hunting_start
-    for speed in config.speeds_m_s:
-        run = run_loop(loop_at(float(speed)), config.settle_s + config.measure_s, state, config)
-        cycle = measure_motion(run, float(speed), config.measure_s)
-        branch.append(cycle)
-        states.append(run.final_state)
-        state = run.final_state if cycle.hunting else hunting_start
-        advance()
-    critical, bracket = _nonlinear_critical(branch, states, loop_at, config, advance)
+    search = search_nonlinear_critical(vehicle, config, controller, progress, car)
+    hunting_start, branch, states = search.hunting_start, list(search.branch), list(search.states)
+    critical, bracket = search.critical_speed_m_s, search.bracket_m_s
     # the rest are independent runs: spread over config.workers (or a cluster), each a task
     passive_critical = critical if config.controller == "passive" else None
     speeds = _test_speeds(config, passive_critical)

@@ -15,7 +15,22 @@ service, on which each controller is judged at each speed of the sweep:
 * H2 figures without simulation: the stationary rms of the wheelset displacements, the floor
   lateral acceleration and the force when every wheelset takes an independent unit white force
   (two-sided intensity 1 N^2 s), from the Lyapunov equation of the closed loop;
-* with ``ride_track``: the ride on that track (:func:`railcar.evaluation.ride.ride_response`).
+* with ``ride_track``: the ride on that track (:func:`railcar.evaluation.ride.ride_response`);
+* with ``nonlinear`` (on the rows of the first speed: it does not depend on the judging speed):
+  ``nonlinear_critical_speed_m_s``, the sample's nonlinear critical speed with the controller, found
+  as ``railcar hunting`` finds it (:func:`railcar.studies.hunting.search_nonlinear_critical`, the same
+  function): the passive car started hunting at the top of the search range, the speed lowered in
+  steps (each from the state of the speed above while that one hunts), the controller run through the
+  hardware (sampled, delayed, noisy, limited; ``sampled=False``: continuous with the force limit),
+  then a bisection between the lowest hunting speed and the one below it: the lowest speed at which
+  the car keeps a limit cycle, to within ``nonlinear_step_m_s / 2**nonlinear_bisection_steps`` (the
+  car hunts at the value and comes to rest that much below it). ``nonlinear_critical_status`` says
+  ``bracketed``; ``hunting_at_lowest`` (the car still hunts at the lowest speed of the range: its
+  critical speed is at or below it, the value); ``no_hunting`` (it hunts at no speed of the range: the
+  value is ``None``); ``failed`` (the simulation could not be run; ``nonlinear_error`` says why).
+  Summarised by its percentiles (those that fall among the cars outside the range are ``None`` and
+  said) and the fraction of cars that hunt below the design speed (the fleet engineer's "how many of
+  our worn cars hunt below the line speed?").
 
 Then, at the first speed: a worst-case search per controller (the corners of the uncertainty box,
 then Powell's method on the largest closed-loop real part from the three worst points found), and
@@ -79,6 +94,7 @@ from ..parallel import check_scheduler_address, check_workers, run_tasks
 from ..units import as_integer, as_speed, kmh_to_m_s, m_s_to_kmh
 from ..vehicle import SampleSet, UncertaintyModel, VehicleParameters, load_uncertainty
 from .designs import design_controller, evaluation_plant
+from .hunting import HuntingConfig, search_nonlinear_critical
 from .ride import design_track_named
 
 __all__ = [
@@ -86,6 +102,7 @@ __all__ = [
     "H2_METRICS",
     "MAX_REAL",
     "METRICS",
+    "NONLINEAR_CRITICAL",
     "PERCENTILE_METRICS",
     "RIDE_METRICS",
     "Metric",
@@ -95,6 +112,7 @@ __all__ = [
     "SweepStore",
     "closed_loop_critical_speed",
     "evaluate_vehicle",
+    "nonlinear_critical_speed",
     "robustness_steps",
     "run_robustness",
     "stability_map",
@@ -105,6 +123,21 @@ DEFAULT_ROBUSTNESS_CONTROLLERS = ("passive", "sliding-manifold@wheelset", "slidi
                                   "skyhook@wheelset")
 #: Samples per task sent to a worker (amortises the round trip; small enough to resume finely).
 CHUNK_SAMPLES = 10
+#: Samples per task with the nonlinear critical speeds (each a few seconds a controller): small enough
+#: for the workers to end together and a resumed sweep to lose little.
+NONLINEAR_CHUNK_SAMPLES = 2
+#: The nonlinear critical speed's search range and resolution by default (m/s): from 100 to 500 km/h in
+#: steps of 20 km/h, then 5 bisection steps (to 0.625 km/h). The range holds the passive car from the
+#: most worn profiles of the default uncertainty model (conicity 0.4) to the least (0.05), and the
+#: controllers' critical speeds set by their force limit; a car outside it is said, not guessed.
+NONLINEAR_RANGE_M_S = (kmh_to_m_s(100.0), kmh_to_m_s(500.0))
+NONLINEAR_STEP_M_S = kmh_to_m_s(20.0)
+NONLINEAR_BISECTION_STEPS = 5
+#: Stand-ins of the cars outside the search range in the percentiles (m/s): so far outside any speed that
+#: a percentile interpolated with one of them is outside the range too, and said to be (not a number).
+_BELOW_RANGE, _ABOVE_RANGE = -1e300, 1e300
+#: A percentile interpolated between speeds of the range may round a few ulps past its end: still inside.
+_RANGE_ROUNDING = 1e-9
 #: Speeds of the closed-loop critical-speed search, m/s: a grid, then Brent's method, up to the
 #: fastest plausible speed (above it the plant warns that the speed is probably km/h).
 CRITICAL_SEARCH_M_S = (kmh_to_m_s(50.0), PLAUSIBLE_SPEED_M_S[1])
@@ -159,6 +192,8 @@ RIDE_RELATIVE = Metric("ride_wheelset_track_relative_rms_m", "m", "ride: largest
                        "relative to the track")
 RIDE_FLANGE = Metric("ride_flange_contact_probability", "", "ride: largest probability of flange contact")
 RIDE_FORCE = Metric("ride_control_force_rms_n", "N", "ride: largest rms control force")
+NONLINEAR_CRITICAL = Metric("nonlinear_critical_speed_m_s", "m/s", "the lowest speed at which the nonlinear car, "
+                            "started hunting, keeps a limit cycle (the module docstring)")
 #: The H2 figures, from the closed loop's Lyapunov equation.
 H2_METRICS = (H2_WHEELSET, H2_FLOOR, H2_FORCE)
 #: The ride figures (``ride_<key>`` for each ``<key>`` of
@@ -167,11 +202,14 @@ RIDE_METRICS = (RIDE_WZ, RIDE_N_MV, RIDE_RELATIVE, RIDE_FLANGE, RIDE_FORCE)
 #: The figures summarised by their percentiles, in the summary's order.
 PERCENTILE_METRICS = (SAMPLED_RADIUS, EPS_0, EPS_MARGIN, *H2_METRICS, *RIDE_METRICS)
 #: Every figure of a row.
-METRICS = (MAX_REAL, *PERCENTILE_METRICS)
+METRICS = (MAX_REAL, *PERCENTILE_METRICS, NONLINEAR_CRITICAL)
 #: Memory of one row of a sweep kept in a folder, at most: its figures for the percentiles, its
 #: largest real part and its sample's number (8 bytes each), and its share of its sample's place in
-#: the store (8 bytes).
+#: the store (8 bytes); with the nonlinear car, its nonlinear critical speed (8 bytes) more.
 FOLDER_ROW_BYTES = 8 * (len(PERCENTILE_METRICS) + 3)
+NONLINEAR_ROW_BYTES = 8
+#: What ``nonlinear_critical_status`` may say (the module docstring).
+NONLINEAR_STATUSES = ("bracketed", "hunting_at_lowest", "no_hunting", "failed")
 
 
 @dataclass(frozen=True)
@@ -201,6 +239,17 @@ class RobustnessConfig:
     corners: int = DEFAULT_CORNERS
     critical_speeds: bool = True
     stability_map: bool = True
+    #: each sample's nonlinear critical speed with each controller (the module docstring), searched from
+    #: ``nonlinear_to_m_s`` down to ``nonlinear_from_m_s`` in steps of ``nonlinear_step_m_s``, each speed
+    #: ``nonlinear_settle_s`` then measured ``nonlinear_measure_s`` (:class:`~railcar.studies.hunting.HuntingConfig`),
+    #: then ``nonlinear_bisection_steps`` bisections
+    nonlinear: bool = False
+    nonlinear_from_m_s: float = NONLINEAR_RANGE_M_S[0]
+    nonlinear_to_m_s: float = NONLINEAR_RANGE_M_S[1]
+    nonlinear_step_m_s: float = NONLINEAR_STEP_M_S
+    nonlinear_bisection_steps: int = NONLINEAR_BISECTION_STEPS
+    nonlinear_settle_s: float = HuntingConfig.settle_s
+    nonlinear_measure_s: float = HuntingConfig.measure_s
     workers: int = 1
     scheduler: str | None = None
 
@@ -226,6 +275,29 @@ class RobustnessConfig:
         object.__setattr__(self, "speeds_m_s", tuple(as_speed(v) for v in self.speeds_m_s))
         object.__setattr__(self, "design_speed_m_s", as_speed(self.design_speed_m_s))
         object.__setattr__(self, "controllers", case_labels(self.controllers))
+        if self.nonlinear:
+            as_integer("nonlinear bisection steps", self.nonlinear_bisection_steps, minimum=0, error=ExperimentError)
+            search = self.hunting_config()  # refuses a bad range, step or time in one line
+            if not search.from_m_s < self.design_speed_m_s <= search.to_m_s:
+                raise ExperimentError(
+                    f"the nonlinear search from {m_s_to_kmh(search.from_m_s):g} to {m_s_to_kmh(search.to_m_s):g} km/h "
+                    f"must hold the design speed {m_s_to_kmh(self.design_speed_m_s):g} km/h above its lowest speed: "
+                    "else which cars hunt below it is not known")
+
+    def hunting_config(self) -> HuntingConfig:
+        """The settings of the nonlinear critical speed's search
+        (:func:`~railcar.studies.hunting.search_nonlinear_critical`): the hunting study's, with this
+        sweep's range, hardware and design speed, and nothing but the search."""
+        return HuntingConfig(from_m_s=self.nonlinear_from_m_s, to_m_s=self.nonlinear_to_m_s,
+                             step_m_s=self.nonlinear_step_m_s, design_speed_m_s=self.design_speed_m_s,
+                             hardware=self.hardware, settle_s=self.nonlinear_settle_s,
+                             measure_s=self.nonlinear_measure_s, bisection_steps=self.nonlinear_bisection_steps,
+                             sampled=self.sampled, compared=(), ramp=False, continuation=False)
+
+    @property
+    def chunk_samples(self) -> int:
+        """Samples per task (:data:`CHUNK_SAMPLES`; :data:`NONLINEAR_CHUNK_SAMPLES` with the nonlinear car)."""
+        return NONLINEAR_CHUNK_SAMPLES if self.nonlinear else CHUNK_SAMPLES
 
     def rows(self) -> int:
         """Rows of the table: one per sample, controller and speed."""
@@ -235,7 +307,7 @@ class RobustnessConfig:
         """Memory the sweep needs in this process: the sample table (its values and its points of the
         unit cube, 8 bytes each) and the rows (:data:`ROW_BYTES` each held in memory,
         :data:`FOLDER_ROW_BYTES` each kept in a folder, ``in_folder``)."""
-        row_bytes = FOLDER_ROW_BYTES if in_folder else ROW_BYTES
+        row_bytes = (FOLDER_ROW_BYTES if in_folder else ROW_BYTES) + (NONLINEAR_ROW_BYTES if self.nonlinear else 0)
         return 2.0 * self.samples * len(model.names) * 8 + float(self.rows()) * row_bytes
 
     def check_memory(self, model: UncertaintyModel, in_folder: bool = False) -> None:
@@ -260,6 +332,8 @@ class RobustnessConfig:
                     "ride_track": self.ride_track, "design_track": self.design_track, "robust_cars": self.robust_cars,
                     "uncertainty": model.to_dict(),
                     "vehicle": nominal.as_dict()}
+        if self.nonlinear:  # (a sweep without it keeps the fingerprint it had before)
+            relevant["nonlinear"] = self.hunting_config().to_dict()
         return hashlib.sha256(json.dumps(relevant, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
 
@@ -335,7 +409,27 @@ def evaluate_vehicle(vehicle: VehicleParameters, controllers: dict[str, Controll
                 for metric in RIDE_METRICS:
                     row[metric.key] = summary.get(metric.key.removeprefix("ride_"))
             rows.append(row)
+    if config.nonlinear:  # on the first speed's rows, which come first, in the order of the controllers
+        for row, controller in zip(rows, controllers.values(), strict=False):
+            row.update(nonlinear_critical_speed(vehicle, controller, config))
     return rows
+
+
+def nonlinear_critical_speed(vehicle: VehicleParameters, controller: Controller | None, config: RobustnessConfig
+                             ) -> dict[str, Any]:
+    """The nonlinear critical speed of ``vehicle`` with ``controller`` (``None``: passive) as a row's
+    figures: :data:`NONLINEAR_CRITICAL` and ``nonlinear_critical_status`` (the module docstring), and
+    ``nonlinear_error`` when the simulation failed (the sample's other figures are kept)."""
+    try:
+        found = search_nonlinear_critical(vehicle, config.hunting_config(), controller)
+    except RailcarError as error:
+        return {NONLINEAR_CRITICAL.key: None, "nonlinear_critical_status": "failed",
+                "nonlinear_error": " ".join(str(error).split())}
+    if found.critical_speed_m_s is None:
+        status = "no_hunting"
+    else:
+        status = "bracketed" if found.bracket_m_s is not None else "hunting_at_lowest"
+    return {NONLINEAR_CRITICAL.key: found.critical_speed_m_s, "nonlinear_critical_status": status}
 
 
 @dataclass(frozen=True)
@@ -692,8 +786,13 @@ class _Tally:
     spectral radius is at most ``stable_radius``: its slowest mode decays at the required rate
     (``exp(-MIN_DECAY_RATE_PER_S h)``, :class:`RowTally`) or faster."""
 
-    def __init__(self, first_speed: bool, stable_radius: float = 1.0) -> None:
+    def __init__(self, first_speed: bool, stable_radius: float = 1.0, config: RobustnessConfig | None = None) -> None:
         self.stable_radius = stable_radius
+        # With the nonlinear car (at the first speed): every judged row's critical speed, the cars outside the
+        # search range as _BELOW_RANGE or _ABOVE_RANGE, and the counts of each status.
+        self.nonlinear = config if config is not None and config.nonlinear and first_speed else None
+        self.critical = array("d")
+        self.nonlinear_statuses: dict[str, int] = {}
         self.rows = self.judged = self.stable = self.sampled_stable = 0
         self.worst: float | None = None
         self.worst_sample: int | None = None
@@ -723,6 +822,14 @@ class _Tally:
         if self.abscissae is not None and self.samples is not None:
             self.abscissae.append(value)
             self.samples.append(row["sample"])
+        if self.nonlinear is not None and row.get("nonlinear_critical_status") is not None:
+            status = row["nonlinear_critical_status"]
+            self.nonlinear_statuses[status] = self.nonlinear_statuses.get(status, 0) + 1
+            stand_in = {"hunting_at_lowest": _BELOW_RANGE, "no_hunting": _ABOVE_RANGE}
+            if status in stand_in:
+                self.critical.append(stand_in[status])
+            elif status == "bracketed":
+                self.critical.append(row[NONLINEAR_CRITICAL.key])
 
     def summary(self) -> dict[str, Any]:
         judged = self.judged
@@ -739,6 +846,36 @@ class _Tally:
             entry["eps_scan_status_counts"] = {status: self.statuses[status] for status in sorted(self.statuses)}
         if SAMPLED_RADIUS.percentiles in entry:
             entry["fraction_sampled_stable"] = self.sampled_stable / judged
+        if self.nonlinear is not None:
+            entry.update(self._nonlinear_summary())
+        return entry
+
+    def _nonlinear_summary(self) -> dict[str, Any]:
+        """The nonlinear critical speeds' percentiles (``None`` for one that falls among the cars
+        outside the search range, and said in ``nonlinear_percentiles_outside_range``), the counts of
+        each status, and the fraction of the cars judged (not failed) that hunt below the design speed:
+        those whose critical speed is below it, with those still hunting at the lowest speed of the
+        range (below the design speed, :class:`RobustnessConfig`)."""
+        config = self.nonlinear
+        assert config is not None
+        low, high = config.nonlinear_from_m_s, config.nonlinear_to_m_s
+        values = np.frombuffer(self.critical, dtype=float) if self.critical else np.empty(0)
+        counts = {status: self.nonlinear_statuses[status] for status in NONLINEAR_STATUSES
+                  if status in self.nonlinear_statuses}
+        entry: dict[str, Any] = {"nonlinear_critical_status_counts": counts}
+        percentiles: dict[str, float | None] = {}
+        outside: dict[str, str] = {}
+        for p in PERCENTILES:
+            value = float(np.percentile(values, p)) if values.size else None
+            if value is not None and not low * (1 - _RANGE_ROUNDING) <= value <= high * (1 + _RANGE_ROUNDING):
+                outside[f"p{p}"] = "below" if value < low else "above"
+                value = None
+            percentiles[f"p{p}"] = value
+        entry[NONLINEAR_CRITICAL.percentiles] = percentiles
+        entry["nonlinear_percentiles_outside_range"] = outside
+        entry["nonlinear_search_range_m_s"] = [low, high]
+        below = int(np.sum(values < config.design_speed_m_s))
+        entry["fraction_nonlinear_hunting_below_design_speed"] = below / values.size if values.size else None
         return entry
 
 
@@ -754,7 +891,7 @@ class RowTally:
         first = m_s_to_kmh(config.speeds_m_s[0])
         # A sampled loop is stable when it decays at MIN_DECAY_RATE_PER_S or faster: -ln(rho) / h >= that rate.
         stable_radius = float(np.exp(-MIN_DECAY_RATE_PER_S * config.hardware.implementation.sample_time))
-        self.tallies = {(name, m_s_to_kmh(speed)): _Tally(m_s_to_kmh(speed) == first, stable_radius)
+        self.tallies = {(name, m_s_to_kmh(speed)): _Tally(m_s_to_kmh(speed) == first, stable_radius, config)
                         for speed in config.speeds_m_s for name in config.controllers}
         columns: dict[str, None] = {}
         self.failed: dict[int, str] = {}
@@ -847,7 +984,7 @@ class RobustnessResult:
 
 
 def robustness_steps(config: RobustnessConfig) -> int:
-    return int(np.ceil(config.samples / CHUNK_SAMPLES)) + len(config.controllers) * (
+    return int(np.ceil(config.samples / config.chunk_samples)) + len(config.controllers) * (
         int(config.worst_case) + int(config.critical_speeds) + int(config.stability_map))
 
 
@@ -961,9 +1098,10 @@ def run_robustness(vehicle: VehicleParameters, config: RobustnessConfig | None =
     table: SweepStore | _RowsInMemory = store if store is not None else _RowsInMemory()
     resumed = len(table)
     todo = [i for i in range(config.samples) if i not in table]
-    chunks = [todo[k:k + CHUNK_SAMPLES] for k in range(0, len(todo), CHUNK_SAMPLES)]
+    chunk = config.chunk_samples
+    chunks = [todo[k:k + chunk] for k in range(0, len(todo), chunk)]
     if progress is not None and resumed:
-        progress(int(np.ceil(resumed / CHUNK_SAMPLES)))
+        progress(int(np.ceil(resumed / chunk)))
     context = _Context(vehicle, samples, controllers, config)
     for _, results in on_workers(_evaluate_chunk, context, chunks):
         for index, rows in results:
