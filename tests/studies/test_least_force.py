@@ -36,7 +36,13 @@ def test_each_car_is_the_robustness_sweeps_car_with_its_least_force(result):
         expected = least_stabilising_force(plant, track_design(ERRISpectrum("low")),
                                            sensor_noise_levels(plant, implementation), implementation.sample_time,
                                            1.5 * implementation.sample_time)
-        assert result.forces[index] == expected
+        # The sweep's tasks run on one BLAS thread, this call on the machine's: another summation
+        # order, which the inverse of the antistable block's Lyapunov solution amplifies (measured
+        # 2.6e-6 between one and two threads): 1e-5.
+        got = result.forces[index]
+        assert got.unstable_modes == expected.unstable_modes
+        assert got.per_actuator_bound_n == pytest.approx(expected.per_actuator_bound_n, rel=1e-5, abs=1e-9)
+        assert got.largest_actuator_n == pytest.approx(expected.largest_actuator_n, rel=1e-5, abs=1e-9)
 
 
 @pytest.mark.slow
