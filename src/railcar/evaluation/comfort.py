@@ -30,15 +30,20 @@ import numpy as np
 from ..errors import SimulationError
 from ..lti import StateSpaceRealization
 from ..units import as_positive
-from .metrics import sliding_mean
+from .metrics import rms, sliding_mean
 
 __all__ = [
     "EN12299_WINDOW_S",
+    "SETTLING_FRACTION",
+    "SETTLING_MAX_S",
     "WEIGHTINGS",
+    "FloorComfort",
     "FrequencyWeighting",
     "continuous_comfort",
+    "floor_comfort",
     "mean_comfort_from_psd",
     "mean_comfort_lateral",
+    "settling_samples",
     "sperling_rms",
     "sperling_weighting",
     "sperling_wz",
@@ -214,3 +219,38 @@ def mean_comfort_lateral(weighted_lateral: np.ndarray, dt: float, window_s: floa
         raise SimulationError(f"N_MV needs at least one {window_s:g} s window of signal, got {len(x) * dt:g} s")
     values = np.sqrt(np.mean(x[:windows * length].reshape(windows, length) ** 2, axis=1))
     return float(6.0 * np.percentile(values, 95))
+
+
+#: A simulated ride starts from rest: its first ``min(SETTLING_MAX_S, SETTLING_FRACTION * duration)``
+#: are dropped before its figures are formed (the linear ride and the nonlinear one alike).
+SETTLING_MAX_S = 5.0
+SETTLING_FRACTION = 0.1
+
+
+def settling_samples(duration_s: float, dt: float) -> int:
+    """The samples a simulated ride of ``duration_s`` sampled every ``dt`` drops from its start."""
+    return int(min(SETTLING_MAX_S, SETTLING_FRACTION * duration_s) / dt)
+
+
+@dataclass(frozen=True)
+class FloorComfort:
+    """The worst floor point's figures of a simulated ride (SI): rms and Wd-weighted rms lateral
+    acceleration, Sperling's Wz, and EN 12299's lateral N_MV (``None`` with less than one window)."""
+
+    acceleration_rms_m_s2: float
+    weighted_rms_m_s2: float
+    wz_lateral: float
+    n_mv: float | None
+
+
+def floor_comfort(floor_accelerations: dict[str, np.ndarray], dt: float) -> FloorComfort:
+    """:class:`FloorComfort` of the floor points' lateral accelerations (after the settling), each
+    weighted by Wd (:func:`weight_signal`) and by Sperling's weighting, the worst point's each."""
+    floor = {name: np.asarray(x, dtype=float) for name, x in floor_accelerations.items()}
+    weighted = {name: weight_signal(x, dt, "Wd") for name, x in floor.items()}
+    long_enough = min(len(x) for x in floor.values()) * dt >= EN12299_WINDOW_S
+    return FloorComfort(
+        acceleration_rms_m_s2=max(rms(x) for x in floor.values()),
+        weighted_rms_m_s2=max(rms(x) for x in weighted.values()),
+        wz_lateral=float(max(sperling_wz(sperling_rms(x, dt)) for x in floor.values())),
+        n_mv=max(mean_comfort_lateral(x, dt) for x in weighted.values()) if long_enough else None)

@@ -15,7 +15,7 @@ import numpy as np
 from ..dynamics import WHEELSETS
 from ..lti import SimulationResult
 
-__all__ = ["RunMetrics", "correlation", "peak", "ratios", "rms", "run_metrics", "sliding_mean"]
+__all__ = ["RunMetrics", "correlation", "fraction_at_limit", "peak", "ratios", "rms", "run_metrics", "sliding_mean"]
 
 CAR_SIGNALS = {
     "lateral": "car_lateral_acceleration",
@@ -34,6 +34,12 @@ def peak(signal: np.ndarray) -> float:
 def rms(signal: np.ndarray) -> float:
     """Root mean square over the whole record."""
     return float(np.sqrt(np.mean(np.square(signal))))
+
+
+def fraction_at_limit(commanded: np.ndarray, limit: float) -> float:
+    """The share of the samples (rows of ``commanded``, one column an actuator) at which any
+    commanded force reached ``limit``."""
+    return float(np.mean(np.any(np.abs(np.asarray(commanded)) >= limit, axis=1)))
 
 
 def sliding_mean(values: np.ndarray, samples: int) -> np.ndarray:

@@ -63,9 +63,9 @@ from ..errors import RailcarError, SimulationError
 from ..lti import time_grid
 from ..units import as_instance, as_positive, as_speed, shown
 from ..vehicle import VehicleParameters
-from .comfort import mean_comfort_lateral, sperling_rms, sperling_wz, weight_signal
+from .comfort import floor_comfort, settling_samples
 from .hardware import DEFAULT_HARDWARE, Hardware
-from .metrics import rms
+from .metrics import fraction_at_limit, rms
 from .nonlinear import DEFAULT_RTOL, NonlinearLoop, NonlinearRun, simulate_nonlinear, simulate_nonlinear_sampled
 from .ride import DEFAULT_FLANGE_CLEARANCE_M
 
@@ -91,12 +91,6 @@ PASSIVE_OUTPUT_STEP_S = 1.0e-3
 #: (a 70 degree flange, mu 0.36, which give the 1.2 quoted there).
 NADAL_FLANGE_ANGLE_DEG = 70.0
 NADAL_FRICTION = 0.36
-#: The settling dropped from the start: ``min(SETTLING_MAX_S, SETTLING_FRACTION * duration)``, the
-#: linear ride's.
-SETTLING_MAX_S = 5.0
-SETTLING_FRACTION = 0.1
-#: EN 12299's window, s: N_MV needs one after the settling.
-N_MV_WINDOW_S = 5.0
 
 
 @runtime_checkable
@@ -348,23 +342,20 @@ def _figures(name: str, run: NonlinearRun, signals: dict[str, np.ndarray], floor
              simulation_time: float, keep_run: bool) -> NonlinearRide:
     """The figures of the module docstring from a run that stayed on the track."""
     car = run.loop.car
-    settle = int(min(SETTLING_MAX_S, SETTLING_FRACTION * duration) / dt)
-    floor = {n: x[settle:] for n, x in floor.items()}
-    weighted = {n: weight_signal(x, dt, "Wd") for n, x in floor.items()}
+    settle = settling_samples(duration, dt)
+    comfort = floor_comfort({n: x[settle:] for n, x in floor.items()}, dt)
     relative = signals["y_rel_track"][settle:]
     contact, rule = _wheel_flange_contact(car, relative)
     wheel_load = car.wheel_load_n
     controlled = run.loop.controller is not None
     at_limit = None
     if controlled and force_limit is not None and run.commanded is not None:
-        at_limit = float(np.mean(np.any(np.abs(run.commanded[settle:]) >= force_limit, axis=1)))
-    left = len(weighted[FLOOR_ACCELERATIONS[1]]) * dt
+        at_limit = fraction_at_limit(run.commanded[settle:], force_limit)
     return NonlinearRide(
         controller=name, speed_m_s=speed, duration_s=duration, time_step_s=dt, settling_s=settle * dt,
-        car_lateral_acc_rms_m_s2=max(rms(x) for x in floor.values()),
-        car_lateral_acc_weighted_rms_m_s2=max(rms(x) for x in weighted.values()),
-        wz_lateral=float(max(sperling_wz(sperling_rms(x, dt)) for x in floor.values())),
-        n_mv=max(mean_comfort_lateral(x, dt) for x in weighted.values()) if left >= N_MV_WINDOW_S else None,
+        car_lateral_acc_rms_m_s2=comfort.acceleration_rms_m_s2,
+        car_lateral_acc_weighted_rms_m_s2=comfort.weighted_rms_m_s2, wz_lateral=comfort.wz_lateral,
+        n_mv=comfort.n_mv,
         wheelset_track_relative_rms_m=max(rms(relative[:, j]) for j in range(relative.shape[1])),
         wheelset_track_relative_max_m=float(np.max(np.abs(relative))),
         flange_clearance_m=clearance,

@@ -38,9 +38,9 @@ from ..dynamics import FLOOR_ACCELERATIONS, PAPER_SPEED_M_S, wheelset_delays
 from ..dynamics.plant import RELATIVE_DISPLACEMENTS, RailcarPlant
 from ..errors import DigitalImplementationError, DisturbanceError, ExperimentError, ModelRangeWarning, RailcarError
 from ..evaluation import DEFAULT_HARDWARE, Hardware
-from ..evaluation.comfort import mean_comfort_lateral, sperling_rms, sperling_wz, weight_signal
+from ..evaluation.comfort import floor_comfort, settling_samples
 from ..evaluation.hardware import actuator_strokes
-from ..evaluation.metrics import rms
+from ..evaluation.metrics import fraction_at_limit, rms
 from ..evaluation.ride import (
     DEFAULT_FLANGE_CLEARANCE_M,
     RIDE_POINTS,
@@ -377,17 +377,15 @@ def simulate_ride(controller: Controller | None, plant: RailcarPlant, track: Tra
         except DigitalImplementationError as error:
             return SimulationFailure(str(error)), True
         forces = [run.signal(f"f_{i}") if plant.actuator is not None else run.signal(f"u_{i}") for i in range(1, 5)]
-    settle = int(min(5.0, 0.1 * config.duration_s) / dt)  # the start from rest
-    floor = {n: run.signal(n)[settle:] for n in FLOOR_ACCELERATIONS}
-    weighted = {n: weight_signal(x, dt, "Wd") for n, x in floor.items()}
-    sperling_rms_values = {n: sperling_rms(x, dt) for n, x in floor.items()}
+    settle = settling_samples(config.duration_s, dt)  # the start from rest
+    comfort = floor_comfort({n: run.signal(n)[settle:] for n in FLOOR_ACCELERATIONS}, dt)
     relative = {n: run.signal(n)[settle:] for n in RELATIVE_DISPLACEMENTS}
     clearance = config.flange_clearance_m
     limit = implementation.force_limit_n
     at_limit = None
     if controller is not None and limit is not None:
         commanded = np.column_stack([run.signal(f"u_cmd_{i}") for i in range(1, 5)])
-        at_limit = float(np.mean(np.any(np.abs(commanded) >= limit, axis=1)))
+        at_limit = fraction_at_limit(commanded, limit)
     peak_stroke, beyond_stroke = None, None
     if controller is not None and implementation.stroke_limit_m is not None:
         strokes = np.abs(actuator_strokes(plant, run.states))
@@ -395,11 +393,9 @@ def simulate_ride(controller: Controller | None, plant: RailcarPlant, track: Tra
         beyond_stroke = float(np.mean(np.any(strokes > implementation.stroke_limit_m, axis=1)))
     figures = RideSimulation(
         duration_s=config.duration_s, time_step_s=dt, settling_s=settle * dt,
-        car_lateral_acc_rms_m_s2=max(rms(x) for x in floor.values()),
-        car_lateral_acc_weighted_rms_m_s2=max(rms(x) for x in weighted.values()),
-        wz_lateral=float(max(sperling_wz(v) for v in sperling_rms_values.values())),
-        n_mv=max(mean_comfort_lateral(x, dt) for x in weighted.values()) if len(
-            weighted["floor_lateral_acceleration_centre"]) * dt >= 5.0 else None,
+        car_lateral_acc_rms_m_s2=comfort.acceleration_rms_m_s2,
+        car_lateral_acc_weighted_rms_m_s2=comfort.weighted_rms_m_s2, wz_lateral=comfort.wz_lateral,
+        n_mv=comfort.n_mv,
         wheelset_track_relative_rms_m=max(rms(x) for x in relative.values()),
         flange_contact_fraction=max(float(np.mean(np.abs(x) > clearance)) for x in relative.values()),
         control_force_rms_n=max((rms(f[settle:]) for f in forces), default=0.0),
