@@ -265,6 +265,20 @@ RK45_P = np.array([
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
 
 
+@jit(inline=True)
+def _next_step(h_abs, error_norm, exponent, rejected):
+    """scipy's step control of its explicit Runge-Kutta pairs (``RungeKutta._step_impl``): the next
+    step size and whether the step just taken is accepted (its error norm below one; after a
+    rejection within the same step it may not grow)."""
+    if error_norm < 1.0:
+        factor = MAX_FACTOR if error_norm == 0.0 else min(MAX_FACTOR, SAFETY * error_norm ** exponent)
+        if rejected:
+            factor = min(1.0, factor)
+        return h_abs * factor, True
+    shrink = SAFETY * error_norm ** exponent
+    return h_abs * (MIN_FACTOR if not shrink > MIN_FACTOR else shrink), False
+
+
 @jit
 def rk45(loop, speed, held, is_held, t0, t_bound, y0, t_eval, rtol, atol, max_step, first_step, coefficients):
     """``solve_ivp(rhs, (t0, t_bound), y0, method="RK45", t_eval=..., rtol, atol, max_step, first_step)`` of the
@@ -317,14 +331,9 @@ def rk45(loop, speed, held, is_held, t0, t_bound, y0, t_eval, rtol, atol, max_st
             _combine(K, E, 7, error)
             scale = atol + np.maximum(np.abs(y), np.abs(y_new)) * rtol
             error_norm = _norm(error * h / scale)
-            if error_norm < 1.0:
-                factor = MAX_FACTOR if error_norm == 0.0 else min(MAX_FACTOR, SAFETY * error_norm ** exponent)
-                if rejected:
-                    factor = min(1.0, factor)
-                h_abs *= factor
+            h_abs, accepted = _next_step(h_abs, error_norm, exponent, rejected)
+            if accepted:
                 break
-            shrink = SAFETY * error_norm ** exponent
-            h_abs *= MIN_FACTOR if not shrink > MIN_FACTOR else shrink
             rejected = True
         y_old, t_old = y, t
         t, y, f = t_new, y_new, f_new
@@ -464,14 +473,9 @@ def dop853_variational(loop, speed, z0, period, t_eval, rtol, atol, rows, coeffi
                 e5 += err5[i] * err5[i]
                 e3 += err3[i] * err3[i]
             error_norm = 0.0 if e5 == 0.0 and e3 == 0.0 else abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * size)
-            if error_norm < 1.0:
-                factor = MAX_FACTOR if error_norm == 0.0 else min(MAX_FACTOR, SAFETY * error_norm ** exponent)
-                if rejected:
-                    factor = min(1.0, factor)
-                h_abs *= factor
+            h_abs, accepted = _next_step(h_abs, error_norm, exponent, rejected)
+            if accepted:
                 break
-            shrink = SAFETY * error_norm ** exponent
-            h_abs *= MIN_FACTOR if not shrink > MIN_FACTOR else shrink
             rejected = True
         y_old, t_old = y, t
         t, y, f = t_new, y_new, K[12].copy()

@@ -262,6 +262,19 @@ def _wheelset(car, w, q, q_dot, v, track, out, d, want):
     return y
 
 
+@jit(inline=True)
+def _subtract_suspension(K, C, q, q_dot, force):
+    """``force -= K q + C q_dot``: the suspension's and gravity's forces on the DOFs."""
+    for i in range(N_DOF):
+        total = 0.0
+        for k in range(N_DOF):
+            total += K[i, k] * q[k]
+        damping = 0.0
+        for k in range(N_DOF):
+            damping += C[i, k] * q_dot[k]
+        force[i] = force[i] - total - damping
+
+
 @jit
 def car_rates(car, x, v, track):
     """``x_dot`` of :meth:`NonlinearCar.rates` (no applied force; ``track`` empty: none)."""
@@ -276,14 +289,7 @@ def car_rates(car, x, v, track):
         force[car[CAR_LATERAL][w]] = out[0]
         force[car[CAR_YAW][w]] = out[1]
     rates = np.empty(n)
-    for i in range(N_DOF):
-        total = 0.0
-        for k in range(N_DOF):
-            total += K[i, k] * q[k]
-        damping = 0.0
-        for k in range(N_DOF):
-            damping += C[i, k] * q_dot[k]
-        force[i] = force[i] - total - damping
+    _subtract_suspension(K, C, q, q_dot, force)
     _series_rates(car, q, z, force, rates)
     for i in range(N_DOF):
         rates[i] = q_dot[i]
@@ -348,14 +354,7 @@ def car_rates_and_jacobian(car, x, v, track):
             dF_dq[dof, j] = d[row, 1]
             dF_dq_dot[dof, i] = d[row, 2]
             dF_dq_dot[dof, j] = d[row, 3]
-    for i in range(N_DOF):
-        total = 0.0
-        for k in range(N_DOF):
-            total += K[i, k] * q[k]
-        damping = 0.0
-        for k in range(N_DOF):
-            damping += C[i, k] * q_dot[k]
-        force[i] = force[i] - total - damping
+    _subtract_suspension(K, C, q, q_dot, force)
     rates = np.empty(n)
     gain = _series_rates(car, q, z, force, rates)
     jacobian = np.zeros((n, n))
