@@ -107,3 +107,8 @@ def kinematic_swing(lateral_m, delta_r_m, start_m: float, e0_r0: float, span_m: 
                     rtol=rtol, atol=atol)
     assert run.success
     return float(run.t_events[0][0]), float(run.y_events[0][0][0]), float(run.t_events[1][-1])
+
+
+def table_cell(value: float, scale: float = 1.0, unit: str = "") -> str:
+    """A number as railcar's text tables print it: three significant digits, then its unit."""
+    return f"{value * scale:.3g}{unit}"

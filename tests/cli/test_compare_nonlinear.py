@@ -14,14 +14,12 @@ import pytest
 import railcar.studies.compare
 from railcar.cli import main
 from railcar.evaluation.nonlinear_ride import NonlinearRideFailure, nadal_limit
+from tests.cli.refusals import refused
+from tests.helpers import table_cell as _cell
 
 CHEAP = ["compare", "--controllers", "passive,skyhook", "--sensors", "wheelset", "--duration", "0.2",
          "--track-duration", "0.5", "--quiet"]
 
-
-def _cell(value, scale=1.0, unit=""):
-    """A number as the tables print it: three significant digits, its unit."""
-    return f"{value * scale:.3g}{unit}"
 
 
 def _run(argv):
@@ -31,18 +29,15 @@ def _run(argv):
     return stream.getvalue()
 
 
-def test_nonlinear_duration_with_no_nonlinear_is_refused_in_one_line(capsys):
-    assert main(["compare", "--no-nonlinear", "--nonlinear-duration", "5"]) == 2
-    captured = capsys.readouterr()
-    assert captured.out == ""
-    lines = captured.err.strip().splitlines()
-    assert len(lines) == 1 and "--nonlinear-duration does not apply with --no-nonlinear" in lines[0], lines
+def test_nonlinear_duration_with_no_nonlinear_is_refused_in_one_line(capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    refused(capsys, tmp_path, ["compare", "--no-nonlinear", "--nonlinear-duration", "5"],
+            "--nonlinear-duration does not apply with --no-nonlinear")
 
 
-def test_a_bad_nonlinear_duration_is_refused_in_one_line(capsys):
-    assert main(["compare", "--nonlinear-duration", "0"]) == 2
-    lines = capsys.readouterr().err.strip().splitlines()
-    assert len(lines) == 1 and "nonlinear ride duration" in lines[0], lines
+def test_a_bad_nonlinear_duration_is_refused_in_one_line(capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    refused(capsys, tmp_path, ["compare", "--nonlinear-duration", "0"], "nonlinear ride duration")
 
 
 def test_the_help_says_the_options(capsys):

@@ -12,14 +12,11 @@ import numpy as np
 import pytest
 
 from railcar.cli import main
+from tests.helpers import table_cell as _cell
 
 COMPARE = ["compare", "--controllers", "passive,lqg", "--sensors", "wheelset", "--duration", "0.5",
            "--track-duration", "2", "--quiet"]
 
-
-def _cell(value, scale=1.0, unit=""):
-    """A number as the text table prints it: three significant digits, its unit."""
-    return f"{value * scale:.3g}{unit}"
 
 
 def test_compare_rides_the_tracks_of_ride_with_the_same_help(capsys):

@@ -17,23 +17,22 @@ from railcar.evaluation import DEFAULT_HARDWARE
 from railcar.excitation.track import track_spectrum
 from railcar.studies import ComparisonConfig
 from railcar.studies.designs import track_design
+from tests.cli.refusals import refused
 
 SPEED = 300 / 3.6
 
 
 @pytest.mark.parametrize("method", ["skyhook", "sliding-manifold", "passive"])
-def test_design_track_is_refused_for_a_method_that_cannot_take_it(method, capsys):
-    assert main(["design", "--controllers", method, "--design-track", "erri-low"]) == 2
-    captured = capsys.readouterr()
-    lines = captured.err.strip().splitlines()
-    assert len(lines) == 1 and captured.out == "", captured
-    assert f"--design-track does not apply to the {method} controller" in lines[0]
+def test_design_track_is_refused_for_a_method_that_cannot_take_it(method, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    refused(capsys, tmp_path, ["design", "--controllers", method, "--design-track", "erri-low"],
+            f"--design-track does not apply to the {method} controller")
 
 
-def test_design_rides_no_track_so_ridden_is_refused(capsys):
-    assert main(["design", "--controllers", "lqg", "--design-track", "ridden"]) == 2
-    lines = capsys.readouterr().err.strip().splitlines()
-    assert len(lines) == 1 and "--design-track ridden" in lines[0] and "paper" in lines[0]
+def test_design_rides_no_track_so_ridden_is_refused(capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    refused(capsys, tmp_path, ["design", "--controllers", "lqg", "--design-track", "ridden"],
+            "--design-track ridden", "paper")
 
 
 def test_the_default_design_track_is_the_track_compare_rides(capsys):
@@ -71,8 +70,6 @@ def test_paper_and_the_default_give_different_lqg_controllers_and_say_so(tmp_pat
 
 
 def test_robust_cars_are_refused_for_a_method_that_cannot_and_without_a_track(tmp_path, capsys, monkeypatch):
-    from tests.cli.refusals import refused
-
     monkeypatch.chdir(tmp_path)
     refused(capsys, tmp_path, ["design", "--controllers", "skyhook", "--robust-cars", "3"],
             "--robust-cars does not apply to the skyhook controller")

@@ -10,13 +10,10 @@ import numpy as np
 import pytest
 
 from railcar.cli import main
+from tests.helpers import table_cell as _cell
 
 RIDE = ["ride", "--controllers", "passive,skyhook", "--sensors", "wheelset", "--duration", "2", "--quiet"]
 
-
-def _cell(value, scale=1.0, unit=""):
-    """A number as the text table prints it: three significant digits, its unit."""
-    return f"{value * scale:.3g}{unit}"
 
 
 @pytest.fixture(scope="module")

@@ -66,7 +66,8 @@ def test_the_nonlinear_db_is_that_of_two_nonlinear_rides_the_test_runs_itself(de
     assert row["max_y_over_q"] == pytest.approx(active.max_y_over_q, rel=1e-9)
     assert row["wheel_flange_contact_fraction"] == pytest.approx(active.wheel_flange_contact_fraction, abs=1e-9)
     assert row["control_force_rms_n"] == pytest.approx(active.control_force_rms_n, rel=1e-9)
-    assert row["beyond_nadal_limit"] is (active.max_y_over_q > 1.2002851423096605)  # (tan 70 - 0.36)/(1 + 0.36 tan 70)
+    tan_flange = np.tan(np.radians(70.0))  # Nadal, docs/references.md section 5: a 70 degree flange, mu 0.36
+    assert row["beyond_nadal_limit"] is bool(active.max_y_over_q > (tan_flange - 0.36) / (1 + 0.36 * tan_flange))
     reference = data["passive_nonlinear_ride"]
     assert reference["car_lateral_acc_weighted_rms_m_s2"] == pytest.approx(_wd(passive), rel=1e-9)
     assert reference["wd_improvement_db"] == 0.0
