@@ -73,8 +73,8 @@ def test_without_a_force_limit_the_rate_limit_alone_acts():
 
 
 def test_the_anti_windup_sees_the_rate_limited_command():
-    """The lag with an anti-windup input: its state moves by ``Bd y + B_aw,d (l - c)`` with ``l`` the
-    command after both limits; the test's recurrence of the zero-order hold written out."""
+    """The lag with an anti-windup input, ``l`` the command after both limits: below them its state moves
+    by ``Bd y``; held, ``x' = -a x + b y + B_aw (l - c x)`` exactly discretised, the test's recurrence."""
     h, rate, limit = 1e-3, 1.0e5, 8.0e3  # 100 N a sample: 80 samples to the limit, the lag asks for it in 20
     lag = StateSpaceRealization(np.array([[-A_LAG]]), np.array([[B_LAG]]), np.array([[C_LAG]]), np.zeros((1, 1)),
                                 "lag")
@@ -82,7 +82,7 @@ def test_the_anti_windup_sees_the_rate_limited_command():
                                            force_rate_limit_n_per_s=rate)
     controller = DigitalController(lag, implementation, np.array([[B_AW]]))
     decay = np.exp(-A_LAG * h)
-    gain_y, gain_aw = B_LAG * (1 - decay) / A_LAG, B_AW * (1 - decay) / A_LAG
+    gain_y = B_LAG * (1 - decay) / A_LAG
     x, previous = 0.0, 0.0
     measured = np.concatenate([np.full(150, 20.0), np.full(250, -20.0)])  # 30 kN asked: beyond the limit
     reached_rate, reached_limit = False, False
@@ -95,7 +95,12 @@ def test_the_anti_windup_sees_the_rate_limited_command():
         reached_limit |= abs(expected_limited) == limit
         assert command[0] == pytest.approx(expected_command, rel=1e-9, abs=1e-6)
         assert limited[0] == pytest.approx(expected_limited, rel=1e-9, abs=1e-6)
-        x = decay * x + gain_y * y + gain_aw * (expected_limited - expected_command)
+        if expected_limited == expected_command:
+            x = decay * x + gain_y * y
+        else:
+            rate_held = A_LAG + B_AW * C_LAG
+            held_decay = np.exp(-rate_held * h)
+            x = held_decay * x + (1 - held_decay) / rate_held * (B_LAG * y + B_AW * expected_limited)
         previous = expected_limited
     assert reached_rate and reached_limit
 

@@ -91,11 +91,14 @@ DECENTRALISED_RTOL = 1.0e-12
 
 @dataclass(frozen=True)
 class DigitalImplementation:
-    """How a controller runs: sample rate (Hz), computation delay (samples), discretisation
-    (``zoh``, ``tustin``, ``matched``; ``prewarp_hz`` for Tustin), force limit (N, ``None``: none),
-    sensor noise rms per measured output (in its unit; a scalar applies to all; ``None``: the
-    defaults of :data:`DEFAULT_SENSOR_NOISE_RMS` times ``sensor_noise_scale``; 0: no noise), its band
-    (Hz, a first-order low-pass; ``None``: white at the sample rate) and the noise seed.
+    """How a controller runs: sampled, delayed, discretised, force-limited, with noisy sensors.
+
+    Sample rate (Hz), computation delay (samples), discretisation (``zoh``, ``tustin``,
+    ``matched``; ``prewarp_hz`` for Tustin), force limit (N, ``None``: none), sensor noise rms per
+    measured output (in its unit; a scalar applies to all; ``None``: the defaults of
+    :data:`DEFAULT_SENSOR_NOISE_RMS` times ``sensor_noise_scale``; 0: no noise), its band (Hz, a
+    first-order low-pass; ``None``: white at the sample rate) and the noise seed. The defaults and
+    their reasons are in ``docs/hardware.md``.
 
     The options of the hardware as built, each ``None`` (off) by default:
 
@@ -109,7 +112,51 @@ class DigitalImplementation:
     * ``stroke_limit_m``: the actuator's stroke (m), the relative lateral displacement it spans
       between the wheelset and its bogie frame; no end stop is modelled: the runs through the hardware
       report the largest stroke and the share of samples beyond this
-      (:func:`railcar.evaluation.hardware.actuator_strokes`)."""
+      (:func:`railcar.evaluation.hardware.actuator_strokes`).
+
+    Parameters
+    ----------
+    sample_rate_hz : float, optional
+        The controller's sample rate, Hz; default 1000 Hz.
+    delay_samples : int, optional
+        The computation delay, whole samples (0 or more): the force computed from the sample taken at
+        ``k`` is applied at ``k + delay_samples``; default 1.
+    discretisation : str, optional
+        How the continuous controller is discretised, one of :data:`DISCRETISATIONS`: ``"zoh"`` (the
+        default), ``"tustin"`` or ``"matched"`` (poles and zeros, for a decentralised controller only).
+    prewarp_hz : float or None, optional
+        For Tustin, the frequency (Hz, below the Nyquist frequency) at which the discrete controller's
+        response matches the continuous one; ``None`` (the default): no prewarping.
+    force_limit_n : float or None, optional
+        The largest force of each actuator, N; default 10 kN; ``None``: no limit.
+    sensor_noise_rms : float or sequence of float or None, optional
+        The rms of the noise of each measured output, in its SI unit (m, rad, m/s, rad/s); one number
+        applies to all, a sequence has one per measured output; 0 is no noise. ``None`` (the default):
+        :data:`DEFAULT_SENSOR_NOISE_RMS` by each signal's unit, times ``sensor_noise_scale``.
+    sensor_noise_band_hz : float or None, optional
+        The corner of the first-order low-pass the noise goes through, Hz (its stationary rms kept);
+        ``None`` (the default): white at the sample rate.
+    sensor_noise_scale : float, optional
+        The factor on the default noise levels (used when ``sensor_noise_rms`` is ``None``),
+        dimensionless, 0 or more; default 1.
+    seed : int, optional
+        The seed of the sensor noise (0 or more); default 0.
+    force_rate_limit_n_per_s : float or None, optional
+        The largest rate of change of each commanded force, N/s; ``None`` (the default): no rate limit.
+    sensor_quantisation : float or sequence of float or mapping of str to float or None, optional
+        The readings' resolution, as described above: one number (the displacement resolution, m), one
+        per measured output (each in its unit), or by unit; ``None`` (the default): read exactly.
+    stroke_limit_m : float or None, optional
+        The actuator's stroke, m (reported against, not enforced); ``None`` (the default): none.
+
+    Raises
+    ------
+    DigitalImplementationError
+        When a rate, limit, band, scale or resolution is not a finite positive (non-negative for the
+        noise and its scale) number, ``delay_samples`` or ``seed`` not an integer of at least 0,
+        ``discretisation`` unknown, ``prewarp_hz`` not below the Nyquist frequency, or
+        ``sensor_quantisation`` an empty sequence or a mapping with an unknown unit.
+    """
 
     sample_rate_hz: float = DEFAULT_SAMPLE_RATE_HZ
     delay_samples: int = DEFAULT_DELAY_SAMPLES
@@ -159,7 +206,25 @@ class DigitalImplementation:
         return 1.0 / self.sample_rate_hz
 
     def with_rate(self, sample_rate_hz: float) -> DigitalImplementation:
-        """The same implementation at another sample rate (Hz), the delay kept in samples."""
+        """The same implementation at another sample rate (Hz), the delay kept in samples.
+
+        Parameters
+        ----------
+        sample_rate_hz : float
+            The new sample rate, Hz.
+
+        Returns
+        -------
+        DigitalImplementation
+            A copy with ``sample_rate_hz`` replaced and every other setting (the delay in samples,
+            the noise, the limits) kept.
+
+        Raises
+        ------
+        DigitalImplementationError
+            When ``sample_rate_hz`` is not a finite positive number, or puts ``prewarp_hz`` at or above
+            the Nyquist frequency.
+        """
         return dataclasses.replace(self, sample_rate_hz=sample_rate_hz)
 
     def to_dict(self) -> dict[str, Any]:
@@ -352,13 +417,21 @@ class DigitalController:
     implementation says, its command limited to the force limit and delayed by the implementation's
     samples (zero before the first arrives).
 
-    ``anti_windup`` (states x commands, or ``None``) is the controller's answer to the limit: its
-    state moves by ``B_aw (limited - command)`` besides ``B y`` (for an observer-based controller,
-    ``B_aw`` is its model's input matrix, so that the observer is driven by the force that is
-    applied, not the one asked for, and an unstable controller cannot wind up while the command is
-    held at the limit). ``B_aw`` is discretised with the controller, as a second input; its direct
-    part is left out, since it would close an algebraic loop through the limit: the correction acts
-    through the state, from the next sample on. Below the limit it changes nothing.
+    ``anti_windup`` (states x commands, or ``None``) is the controller's answer to the limit: in
+    continuous time its state moves by ``B_aw (limited - command)`` besides ``B y`` (for an
+    observer-based controller, ``B_aw`` is its model's input matrix, so that the observer is driven
+    by the force that is applied, not the one asked for, and an unstable controller cannot wind up
+    while the command is held at the limit). Below the limit it changes nothing. In a sample where
+    the channels ``S`` are held (``limited != command``) the controller is, until the next sample,
+    ``x' = (A - B_aw,S C_S) x + (B - B_aw,S D_S) y + B_aw,S limited_S``, with ``y`` and ``limited``
+    held: with ``zoh`` its step is that system's exact discretisation (:attr:`steps`, one per set of
+    held channels; for the observer-based controller with every channel held, the estimator
+    ``exp((A - L C) h)`` driven by the applied force). Holding the correction ``B_aw (limited -
+    command)`` of the sample's start over the period instead (as ``tustin`` and ``matched`` do, whose
+    states are not the continuous controller's) is forward Euler on the loop ``B_aw C_S``: when that
+    loop is fast against the sample rate (an observer whose model has the input delay's Pade and a
+    roll-off weight, poles of 2000 and 6000 1/s, at 1 kHz) the held controller grows without bound
+    (by 5 a sample for LQG designed for the track) while the continuous one decays.
 
     With the implementation's ``force_rate_limit_n_per_s`` the limited command moves from the one
     before it by at most ``rate * h`` a sample (the first from zero, the force before the loop
@@ -387,6 +460,9 @@ class DigitalController:
             self.Bd, self.anti_windup, self.Dd = Bd[:, :p], Bd[:, p:], Dd[:, :p]
         else:
             self.Ad, self.Bd, self.Cd, self.Dd = discretise_controller(realization, implementation)
+        #: the state's step for each set of held channels (index: the bits of the held channels),
+        #: ``x_(k+1) = Ad[S] x_k + Bd[S] y_k + H[S] limited_k`` (class docstring; ``H[0]`` is zero)
+        self.steps = self._steps(realization, implementation, anti_windup)
         self.limit = implementation.force_limit_n
         rate = implementation.force_rate_limit_n_per_s
         #: the most the command may change in one sample (N), ``None``: no rate limit
@@ -404,11 +480,48 @@ class DigitalController:
         if self.rate_step is not None:
             limited = np.clip(limited, self.previous - self.rate_step, self.previous + self.rate_step)
             self.previous = limited
-        self.state = self.Ad @ self.state + self.Bd @ sensed
-        if self.anti_windup is not None:
-            self.state = self.state + self.anti_windup @ (limited - command)
+        held = held_channels(command, limited) if self.steps[0].shape[0] > 1 else 0
+        if held:
+            Ad, Bd, H = (step[held] for step in self.steps)
+            self.state = Ad @ self.state + Bd @ sensed + H @ limited
+        else:
+            self.state = self.Ad @ self.state + self.Bd @ sensed
         self.pending.append(limited)
         return command, limited, self.pending.pop(0)
+
+    def _steps(self, realization: StateSpaceRealization, implementation: DigitalImplementation,
+               anti_windup: np.ndarray | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:attr:`steps`: without an anti-windup one, the controller's own; with ``zoh``, for each set
+        ``S`` of held channels the exact discretisation of the controller with those channels held
+        (class docstring); with ``tustin`` or ``matched`` the correction of the sample's start held."""
+        n, p, r = self.Ad.shape[0], self.Bd.shape[1], self.Cd.shape[0]
+        if self.anti_windup is None:
+            return self.Ad[None], self.Bd[None], np.zeros((1, n, r))
+        count = 1 << r
+        Ad, Bd, H = np.empty((count, n, n)), np.empty((count, n, p)), np.zeros((count, n, r))
+        Ad[0], Bd[0] = self.Ad, self.Bd
+        for held in range(1, count):
+            S = np.array([(held >> i) & 1 for i in range(r)], dtype=float)
+            if implementation.discretisation == "zoh":
+                B_aw = np.asarray(anti_windup, dtype=float) * S[None, :]
+                M = np.zeros((n + p + r, n + p + r))
+                M[:n, :n] = realization.A - B_aw @ realization.C
+                M[:n, n:n + p] = realization.B - B_aw @ realization.D
+                M[:n, n + p:] = B_aw
+                E = scipy.linalg.expm(M * implementation.sample_time)
+                Ad[held], Bd[held], H[held] = E[:n, :n], E[:n, n:n + p], E[:n, n + p:]
+            else:
+                correction = self.anti_windup * S[None, :]
+                Ad[held] = self.Ad - correction @ self.Cd
+                Bd[held] = self.Bd - correction @ self.Dd
+                H[held] = correction
+        return Ad, Bd, H
+
+
+def held_channels(command: np.ndarray, limited: np.ndarray) -> int:
+    """The channels whose command the limits changed, as the bits of an index of
+    :attr:`DigitalController.steps` (0: none)."""
+    return sum(1 << i for i in range(command.size) if limited[i] != command[i])
 
 
 # --------------------------------------------------------------------------- the exact sampled loop
@@ -421,6 +534,37 @@ class SampledLoop:
     white noise samples ``w`` (one per sensor): ``X_(k+1) = M X_k + G w_k``; the commanded force is
     ``u_k = C_u X_k + D_u w_k``. ``Phi``, ``Gamma`` and ``C_measured`` are the plant sampled with
     its input held (``x_(k+1) = Phi x_k + Gamma u_k``, ``y_k = C_measured x_k``).
+
+    Built by :func:`sampled_loop`; its fields are not checked.
+
+    Parameters
+    ----------
+    implementation : DigitalImplementation
+        The implementation the loop is sampled with (rate, delay, noise).
+    Ad : numpy.ndarray of shape (n_c, n_c)
+        The discretised controller's state matrix, dimensionless (one sample step).
+    Bd : numpy.ndarray of shape (n_c, n_sensors)
+        The discretised controller's input matrix.
+    Cd : numpy.ndarray of shape (n_actuators, n_c)
+        The discretised controller's output matrix.
+    Dd : numpy.ndarray of shape (n_actuators, n_sensors)
+        The discretised controller's feedthrough, N per unit of each measured output.
+    M : numpy.ndarray of shape (n_X, n_X)
+        The loop's state transition over one sample, ``X_(k+1) = M X_k + G w_k``.
+    G : numpy.ndarray of shape (n_X, n_sensors)
+        The loop's input matrix of the unit white noise samples ``w``.
+    C_u : numpy.ndarray of shape (n_actuators, n_X)
+        The commanded forces (N) from the loop's state.
+    D_u : numpy.ndarray of shape (n_actuators, n_sensors)
+        The commanded forces (N) from the unit white noise samples.
+    noise_rms : numpy.ndarray of shape (n_sensors,)
+        The sensor noise rms of each measured output, in its SI unit.
+    Phi : numpy.ndarray of shape (n, n)
+        The plant's state transition over one sample, its input held.
+    Gamma : numpy.ndarray of shape (n, n_actuators)
+        The plant's input matrix over one sample, its input (N) held.
+    C_measured : numpy.ndarray of shape (n_sensors, n)
+        The plant's measured outputs from its state.
     """
 
     implementation: DigitalImplementation
@@ -439,10 +583,12 @@ class SampledLoop:
 
     @property
     def sample_rate_hz(self) -> float:
+        """The implementation's sample rate, Hz."""
         return self.implementation.sample_rate_hz
 
     @property
     def sample_time_s(self) -> float:
+        """The sample period ``h``, s."""
         return self.implementation.sample_time
 
     @property
@@ -452,7 +598,7 @@ class SampledLoop:
 
     @property
     def spectral_radius(self) -> float:
-        """Largest magnitude of the eigenvalues of ``M``."""
+        """Largest magnitude of the eigenvalues of ``M``, dimensionless (0 for a loop without states)."""
         return float(np.max(np.abs(np.linalg.eigvals(self.M)))) if self.M.size else 0.0
 
     @property
@@ -462,7 +608,8 @@ class SampledLoop:
 
     @property
     def decay_rate_per_s(self) -> float:
-        """``-ln(spectral radius) / h``: the slowest mode's decay rate in 1/s (negative: it grows)."""
+        """``-ln(spectral radius) / h``: the slowest mode's decay rate in 1/s (negative: it grows;
+        infinite for a spectral radius of 0)."""
         radius = self.spectral_radius
         return float("inf") if radius == 0.0 else float(-np.log(radius) / self.sample_time_s)
 
@@ -474,26 +621,68 @@ class SampledLoop:
         return None if not rate > 0.0 else 1.0 / rate
 
     def decays(self, min_decay_rate_per_s: float = MIN_DECAY_RATE_PER_S) -> bool:
-        """Whether the slowest mode decays at ``min_decay_rate_per_s`` (1/s) or faster."""
+        """Whether the slowest mode decays at ``min_decay_rate_per_s`` (1/s) or faster.
+
+        Parameters
+        ----------
+        min_decay_rate_per_s : float, optional
+            The required decay rate, 1/s, 0 or more; default
+            :data:`~railcar.controllers.base.MIN_DECAY_RATE_PER_S` (0.1 1/s).
+
+        Returns
+        -------
+        bool
+            ``True`` when :meth:`verdict` is :data:`STABLE`.
+
+        Raises
+        ------
+        DigitalImplementationError
+            When ``min_decay_rate_per_s`` is not a finite number of at least 0.
+        """
         return self.verdict(min_decay_rate_per_s) == STABLE
 
     def verdict(self, min_decay_rate_per_s: float = MIN_DECAY_RATE_PER_S) -> str:
-        """:data:`STABLE` when the slowest mode decays at ``min_decay_rate_per_s`` (1/s, default
-        :data:`~railcar.controllers.base.MIN_DECAY_RATE_PER_S`) or faster, :data:`TOO_SLOW` when it
-        decays more slowly, :data:`UNSTABLE` when it does not decay (spectral radius 1 or more)."""
+        """What the loop is: stable at the required decay rate, too slow, or unstable.
+
+        Parameters
+        ----------
+        min_decay_rate_per_s : float, optional
+            The required decay rate, 1/s, 0 or more; default
+            :data:`~railcar.controllers.base.MIN_DECAY_RATE_PER_S` (0.1 1/s).
+
+        Returns
+        -------
+        str
+            :data:`STABLE` when the slowest mode decays at ``min_decay_rate_per_s`` or faster,
+            :data:`TOO_SLOW` when it decays more slowly, :data:`UNSTABLE` when it does not decay
+            (spectral radius 1 or more).
+
+        Raises
+        ------
+        DigitalImplementationError
+            When ``min_decay_rate_per_s`` is not a finite number of at least 0.
+        """
         limit = as_non_negative("minimum decay rate", min_decay_rate_per_s, "1/s", DigitalImplementationError)
         if not self.stable:
             return UNSTABLE
         return STABLE if self.decay_rate_per_s >= limit else TOO_SLOW
 
     def loop_response(self) -> Callable[[float], np.ndarray]:
-        """``w -> L(e^(j w h)) = -z^-d K_d(z) G_d(z)``: the return ratio of the loop as built, broken
-        at the actuator commands (negative-feedback convention, as
+        """``w -> L(e^(j w h)) = -z^-d K_d(z) G_d(z)``: the return ratio of the loop as built.
+
+        Broken at the actuator commands (negative-feedback convention, as
         :func:`railcar.evaluation.loop_response` for the continuous loop), for ``0 < w <=`` the
         Nyquist frequency (rad/s). ``G_d(z) = C (z I - Phi)^-1 Gamma`` is the plant with its
         actuators behind the hold and the sampler (exact: the continuous plant's response with the
         hold's and every alias's), ``K_d(z) = C_d (z I - A_d)^-1 B_d + D_d`` the discretised
-        controller that runs, ``z^-d`` the computation delay."""
+        controller that runs, ``z^-d`` the computation delay.
+
+        Returns
+        -------
+        callable
+            ``response(w)``: for an angular frequency ``w`` (rad/s) the return ratio, a complex
+            ``numpy.ndarray`` of shape (n_actuators, n_actuators), dimensionless (N per N).
+        """
         d = self.implementation.delay_samples
         h = self.sample_time_s
         plant_identity, controller_identity = np.eye(self.Phi.shape[0]), np.eye(self.Ad.shape[0])
@@ -508,8 +697,16 @@ class SampledLoop:
         return response
 
     def noise_force_rms(self) -> np.ndarray:
-        """Stationary rms of each commanded force caused by the sensor noise alone (N), from the discrete
-        Lyapunov equation ``P = M P M^T + G G^T``; infinite when the loop is unstable."""
+        """Stationary rms of each commanded force caused by the sensor noise alone (N).
+
+        From the discrete Lyapunov equation ``P = M P M^T + G G^T``, solved on the balanced loop.
+
+        Returns
+        -------
+        numpy.ndarray of shape (n_actuators,)
+            The rms of each commanded force, N; infinite when the loop is not stable (spectral
+            radius 1 or more).
+        """
         if not self.stable:
             return np.full(self.C_u.shape[0], np.inf)
         # Solved on the balanced loop (metres, radians, newtons and controller states differ by ten
@@ -533,7 +730,36 @@ def _implementation(implementation: object) -> DigitalImplementation:
 
 def sampled_loop(controller: Controller, implementation: DigitalImplementation | None = None,
                  plant: Plant | None = None) -> SampledLoop:
-    """The exact sampled closed loop of ``controller`` on ``plant`` (default its design plant)."""
+    """The exact sampled closed loop of ``controller`` on ``plant`` (default its design plant).
+
+    The plant sampled exactly with its input held (as a DAC does), the discretised controller, the
+    delay states and the noise filter (module docstring).
+
+    Parameters
+    ----------
+    controller : Controller
+        The continuous controller; its ``realization`` is discretised as ``implementation`` says.
+    implementation : DigitalImplementation or None, optional
+        The sample rate, delay, discretisation and sensor noise; ``None`` (the default) for
+        ``DigitalImplementation()``.
+    plant : Plant or None, optional
+        A plant with the design plant's measured outputs and inputs (with its actuators, if any);
+        ``None`` (the default) for the design plant.
+
+    Returns
+    -------
+    SampledLoop
+        The loop's matrices, with its stability, decay rate, noise force and return ratio.
+
+    Raises
+    ------
+    DigitalImplementationError
+        When ``controller`` is not a controller or ``implementation`` not a
+        :class:`DigitalImplementation`, the matched discretisation is asked for a controller that
+        couples its channels, or the number of sensor noise levels is not that of the measured outputs.
+    InterconnectionError
+        When ``plant`` is not a plant or does not measure and actuate the design plant's signals.
+    """
     check_controller(controller, DigitalImplementationError)
     implementation = _implementation(implementation)
     plant = controller.plant if plant is None else check_plant_fits(controller, plant)
@@ -604,11 +830,48 @@ RATE_BISECTION_RTOL = 1.0e-3
 def minimum_sample_rate(controller: Controller, implementation: DigitalImplementation | None = None,
                         plant: Plant | None = None, lowest_hz: float = 10.0, highest_hz: float = 1.0e7,
                         min_decay_rate_per_s: float | None = None) -> float | None:
-    """The lowest sample rate (Hz) from which the sampled loop is stable at every rate scanned up to
-    ``highest_hz`` (:data:`RATE_SCAN_PER_DECADE` per decade, then bisection), or ``None`` when it is
-    not at ``highest_hz``. Stable: a spectral radius below 1, or with ``min_decay_rate_per_s``
-    (1/s) a slowest mode decaying at that rate or faster (:meth:`SampledLoop.verdict`). The delay
-    stays the same number of samples."""
+    """The lowest sample rate (Hz) from which the sampled loop is stable at every rate scanned above it.
+
+    The rates up to ``highest_hz`` are scanned at :data:`RATE_SCAN_PER_DECADE` per decade, then bisected to a relative
+    width of :data:`RATE_BISECTION_RTOL`. Stable: a spectral radius below 1, or with
+    ``min_decay_rate_per_s`` (1/s) a slowest mode decaying at that rate or faster
+    (:meth:`SampledLoop.verdict`). The delay stays the same number of samples.
+
+    Parameters
+    ----------
+    controller : Controller
+        The continuous controller.
+    implementation : DigitalImplementation or None, optional
+        The implementation whose sample rate is varied (everything else kept,
+        :meth:`DigitalImplementation.with_rate`); ``None`` (the default) for ``DigitalImplementation()``.
+    plant : Plant or None, optional
+        A plant with the design plant's measured outputs and inputs; ``None`` (the default) for the
+        design plant.
+    lowest_hz : float, optional
+        The lowest rate scanned, Hz; default 10 Hz.
+    highest_hz : float, optional
+        The highest rate scanned, Hz, above ``lowest_hz``; default 10 MHz.
+    min_decay_rate_per_s : float or None, optional
+        The decay rate the loop must reach, 1/s, 0 or more; ``None`` (the default): any decay (a
+        spectral radius below 1).
+
+    Returns
+    -------
+    float or None
+        The lowest rate, Hz, from which the loop is stable at every rate scanned (``lowest_hz`` when
+        it is stable at all of them); ``None`` when it is not stable at ``highest_hz``.
+
+    Raises
+    ------
+    DigitalImplementationError
+        When ``controller`` is not a controller or ``implementation`` not a
+        :class:`DigitalImplementation`, ``lowest_hz`` or ``highest_hz`` is not a finite positive number,
+        ``lowest_hz`` is not below ``highest_hz``, ``min_decay_rate_per_s`` is negative or not finite, or
+        a rate scanned cannot be sampled (see :func:`sampled_loop` and
+        :meth:`DigitalImplementation.with_rate`).
+    InterconnectionError
+        When ``plant`` is not a plant or does not measure and actuate the design plant's signals.
+    """
     check_controller(controller, DigitalImplementationError)
     implementation = _implementation(implementation)
     if plant is not None:
@@ -656,12 +919,49 @@ def simulate_digital_loop(controller: Controller, duration: float, disturbance: 
     the rate limit, :class:`DigitalController`) and delayed by the implementation's samples.
     ``disturbance(t)`` gives the ``(N, 4)`` wheelset forces at the sample times (s), ``track(t)``
     (optional) the track under each wheelset (m, linear between samples like the forces; sensors
-    relative to the track see it directly). Returns the sample times, every output group of the plant
-    but the measured one, the command ``u_cmd_i`` as the computer sends it (after the force limit and the rate
-    limit, before the delay: at the force limit it is the limit) and the applied command ``u_i``.
-    Raises :class:`~railcar.errors.DigitalImplementationError` when the loop leaves the linear model:
-    for a railcar, a wheelset :data:`WHEELSET_DIVERGENCE_M` off the track centre; for another plant,
-    a state grown by :data:`DIVERGENCE_GROWTH` over its largest value in the first tenth of the run.
+    relative to the track see it directly).
+
+    Parameters
+    ----------
+    controller : Controller
+        The continuous controller, discretised as ``implementation`` says (with its ``anti_windup``
+        gain, if it has one).
+    duration : float
+        The length of the run, s.
+    disturbance : callable
+        ``disturbance(t)``: for the sample times ``t`` (s, shape (N,)) the disturbance forces, N, a
+        ``numpy.ndarray`` of shape (N, n_disturbance) (the four wheelset forces for a railcar).
+    implementation : DigitalImplementation or None, optional
+        The sample rate, delay, discretisation, limits, noise and quantisation; ``None`` (the default)
+        for ``DigitalImplementation()``.
+    plant : Plant or None, optional
+        A plant with the design plant's measured outputs and inputs; ``None`` (the default) for the
+        design plant.
+    track : callable or None, optional
+        ``track(t)``: the track under each wheelset at the sample times, m, shape (N, n_track) (the
+        plant must have a ``track`` input group); ``None`` (the default): a straight track.
+
+    Returns
+    -------
+    SimulationResult
+        The sample times (s); the plant's states; as outputs every output group of the plant but the
+        measured one, then the command ``u_cmd_i`` as the computer sends it (N, after the force limit
+        and the rate limit, before the delay: at the force limit it is the limit) and the applied
+        command ``u_i`` (N); as inputs the disturbance forces (N); hold ``"zoh"``.
+
+    Raises
+    ------
+    DigitalImplementationError
+        When the loop leaves the linear model: for a railcar, a wheelset :data:`WHEELSET_DIVERGENCE_M`
+        off the track centre; for another plant, a state grown by :data:`DIVERGENCE_GROWTH` over its
+        largest value in the first tenth of the run (or a state not finite). Also when
+        ``controller`` is not a controller, ``implementation`` not a :class:`DigitalImplementation`,
+        ``duration`` not a finite positive number or too long for the memory at this rate,
+        ``disturbance`` or ``track`` not callable or giving an array of the wrong shape or with a
+        non-finite entry, or the implementation does not fit the controller and plant (see
+        :func:`sampled_loop`).
+    InterconnectionError
+        When ``plant`` is not a plant or does not measure and actuate the design plant's signals.
     """
     error = DigitalImplementationError
     check_controller(controller, error)

@@ -515,13 +515,13 @@ def dop853_variational(loop, speed, z0, period, t_eval, rtol, atol, rows, coeffi
 
 
 @jit
-def sampled_run(loop, speed, time, z0, noise, Ad, Bd, Cd, Dd, anti_windup, limit, delay, rtol, atol,
-                coefficients):
+def sampled_run(loop, speed, time, z0, noise, Ad, Bd, H, Cd, Dd, limit, delay, rtol, atol, coefficients):
     """:func:`railcar.evaluation.nonlinear.simulate_nonlinear_sampled` in one call: at each sample the
-    controller's step of :class:`railcar.controllers.sampled.DigitalController` (``Ad``, ``Bd``, ``Cd``,
-    ``Dd`` discretised, ``anti_windup`` (no columns: none), the command limited to ``limit`` and delayed by
-    ``delay`` samples), then :func:`rk45` over the sample period with the command held. Returns the
-    plant's states, the commanded and applied forces at each sample, the evaluations, and the index of
+    controller's step of :class:`railcar.controllers.sampled.DigitalController` (``Cd``, ``Dd`` discretised,
+    the command limited to ``limit`` and delayed by ``delay`` samples; the state's step
+    ``Ad[S] x + Bd[S] y + H[S] limited`` of its ``steps``, ``S`` the bits of the channels the limit held, 0
+    when there is one step only), then :func:`rk45` over the sample period with the command held. Returns
+    the plant's states, the commanded and applied forces at each sample, the evaluations, and the index of
     the sample where the integration failed (-1: none) with its status (-1: step too small, -2: a state
     not finite)."""
     sizes = loop[L_SIZES]
@@ -532,7 +532,7 @@ def sampled_run(loop, speed, time, z0, noise, Ad, Bd, Cd, Dd, anti_windup, limit
     states = np.zeros((count, n_plant))
     commanded = np.zeros((count, r))
     applied = np.zeros((count, r))
-    controller = np.zeros(Ad.shape[0])
+    controller = np.zeros(Ad.shape[1])
     pending = np.zeros((max(delay, 1), r))
     head = 0
     z = z0.copy()
@@ -551,9 +551,15 @@ def sampled_run(loop, speed, time, z0, noise, Ad, Bd, Cd, Dd, anti_windup, limit
         limited = np.empty(r)
         for i in range(r):
             limited[i] = min(max(command[i], -limit), limit)
-        controller = np.dot(Ad, controller) + np.dot(Bd, sensed)
-        if anti_windup.shape[1]:
-            controller = controller + np.dot(anti_windup, limited - command)
+        held = 0
+        if Ad.shape[0] > 1:
+            for i in range(r):
+                if limited[i] != command[i]:
+                    held += 1 << i
+        if held:
+            controller = np.dot(Ad[held], controller) + np.dot(Bd[held], sensed) + np.dot(H[held], limited)
+        else:
+            controller = np.dot(Ad[0], controller) + np.dot(Bd[0], sensed)
         if delay:
             u = pending[head].copy()
             pending[head] = limited

@@ -99,11 +99,46 @@ def _speed(value: object) -> float:
 
 
 class NonlinearLoop:
-    """The nonlinear car at ``speed`` (m/s, or a function of time) with ``controller`` (``None``: the
+    """The nonlinear car in a loop: a speed, a controller, actuators, a force limit, a disturbance, a track.
+
+    The nonlinear car at ``speed`` (m/s, or a function of time) with ``controller`` (``None``: the
     passive car) and ``actuator`` (``"design"``: those of the plant the controller was designed for;
     ``None``: ideal forces), the commanded forces clipped at ``force_limit_n``
     (``None``: no limit), driven by ``disturbance(t)`` (the four wheelset forces, N) and
-    ``track(t)`` (the alignment under the four wheelsets, m)."""
+    ``track(t)`` (the alignment under the four wheelsets, m). The state ``z`` is the car's
+    ``car.n_states``, then the actuators', then the controller's (their names: ``state_names``).
+
+    Parameters
+    ----------
+    car : NonlinearCar
+        The nonlinear car (:class:`~railcar.dynamics.nonlinear.NonlinearCar`).
+    speed : float or callable
+        The speed, m/s, finite and positive, or a function of time ``speed(t)`` (t in s) giving it
+        (a :class:`SpeedRamp` runs compiled).
+    controller : Controller or None, optional
+        The continuous controller, designed for a railcar plant of the same sensors; it reads
+        ``plant.C`` of a plant built again for ``car``'s vehicle. ``None`` (default): the passive car
+        (``actuator`` and ``force_limit_n`` are then not used).
+    actuator : Actuator or str or None, optional
+        The actuator model of every wheelset; a string (default ``"design"``): those of the plant the
+        controller was designed for; ``None``: ideal forces.
+    force_limit_n : float or None, optional
+        The limit each commanded force is clipped at, N, positive; ``None`` (default): no limit.
+    disturbance : callable or None, optional
+        ``disturbance(t)``: the four lateral disturbance forces on the wheelsets at time ``t`` (s), N;
+        ``None`` (default): none.
+    track : callable or None, optional
+        ``track(t)``: the track's lateral alignment under the four wheelsets at time ``t`` (s), m;
+        ``None`` (default): straight track.
+
+    Raises
+    ------
+    SpeedError
+        If ``speed`` is a number that is not finite and positive.
+    SimulationError
+        If ``force_limit_n`` is not positive, or ``controller`` was not designed for a railcar plant
+        (or for one with fewer states than the car).
+    """
 
     def __init__(self, car: NonlinearCar, speed: SpeedLike, controller: Controller | None = None,
                  actuator: Actuator | str | None = "design", force_limit_n: float | None = None,
@@ -179,6 +214,7 @@ class NonlinearLoop:
 
     @property
     def n_states(self) -> int:
+        """Number of the loop's states: the car's, the actuators' and the controller's (dimensionless count)."""
         return self.car.n_states + self.n_actuator + self.n_controller
 
     # ------------------------------------------------------------------ signals
@@ -186,7 +222,20 @@ class NonlinearLoop:
         return None if self.track is None else np.asarray(self.track(t), dtype=float)
 
     def commanded_force(self, t: float, z: np.ndarray) -> np.ndarray:
-        """The controller's command before the force limit (zeros for the passive car)."""
+        """The controller's command before the force limit (zeros for the passive car).
+
+        Parameters
+        ----------
+        t : float
+            The time, s (for the track, when the sensors see it).
+        z : numpy.ndarray of shape (n_states,)
+            The loop's state (not checked here).
+
+        Returns
+        -------
+        numpy.ndarray of shape (4,)
+            The commanded force of each actuator, N: ``C_c x_c + D_c y`` with ``y`` the measured outputs.
+        """
         if self.controller is None:
             return np.zeros(4)
         command = self.command @ z
@@ -196,7 +245,21 @@ class NonlinearLoop:
         return command
 
     def applied_force(self, t: float, z: np.ndarray) -> np.ndarray:
-        """The force each actuator applies to its wheelset (after the limit and the actuator's dynamics)."""
+        """The force each actuator applies to its wheelset (after the limit and the actuator's dynamics).
+
+        Parameters
+        ----------
+        t : float
+            The time, s.
+        z : numpy.ndarray of shape (n_states,)
+            The loop's state (not checked here).
+
+        Returns
+        -------
+        numpy.ndarray of shape (4,)
+            The applied force of each actuator, N: the actuator's output with actuators, else the
+            commanded force clipped at ``force_limit_n``; zeros for the passive car.
+        """
         if self.controller is None:
             return np.zeros(4)
         if self.actuator is not None:
@@ -207,11 +270,55 @@ class NonlinearLoop:
         return command if self.force_limit_n is None else np.clip(command, -self.force_limit_n, self.force_limit_n)
 
     def rates(self, t: float, z: np.ndarray) -> np.ndarray:
-        """``z_dot`` at time ``t``."""
+        """``z_dot`` at time ``t``.
+
+        Parameters
+        ----------
+        t : float
+            The time, s (the speed is ``speed(t)``).
+        z : numpy.ndarray of shape (n_states,)
+            The loop's state.
+
+        Returns
+        -------
+        numpy.ndarray of shape (n_states,)
+            The rates of the loop's states, in their SI units per s.
+
+        Raises
+        ------
+        SimulationError
+            If ``z`` is not the loop's state (finite numbers of the right size; the numpy way checks
+            the car's part), or the track is not four finite numbers.
+        SpeedError
+            If the speed at ``t`` is not a finite positive number.
+        """
         return self.rates_at_speed(t, z, self.speed(t))
 
     def rates_at_speed(self, t: float, z: np.ndarray, speed: float) -> np.ndarray:
-        """``z_dot`` at time ``t`` with the speed given (for derivatives with respect to it)."""
+        """``z_dot`` at time ``t`` with the speed given (for derivatives with respect to it).
+
+        Parameters
+        ----------
+        t : float
+            The time, s.
+        z : numpy.ndarray of shape (n_states,)
+            The loop's state.
+        speed : float
+            The speed, m/s, used instead of ``speed(t)``.
+
+        Returns
+        -------
+        numpy.ndarray of shape (n_states,)
+            The rates of the loop's states, in their SI units per s.
+
+        Raises
+        ------
+        SimulationError
+            If ``z`` is not the loop's state (finite numbers of the right size; the numpy way checks
+            the car's part), or the track is not four finite numbers.
+        SpeedError
+            If ``speed`` is not a finite positive number.
+        """
         if self.kernel is not None:
             from ..dynamics.compiled_loop import loop_rates
 
@@ -220,11 +327,55 @@ class NonlinearLoop:
         return self._loop_rates(t, z, self.car.rates(z[:self.car.n_states], speed, None, track), track)
 
     def jacobian(self, t: float, z: np.ndarray) -> np.ndarray:
-        """``d z_dot / d z`` at time ``t``, exact."""
+        """``d z_dot / d z`` at time ``t``, exact.
+
+        The force limit's slope is included (zero for a clipped command).
+
+        Parameters
+        ----------
+        t : float
+            The time, s (the speed is ``speed(t)``).
+        z : numpy.ndarray of shape (n_states,)
+            The loop's state.
+
+        Returns
+        -------
+        numpy.ndarray of shape (n_states, n_states)
+            The Jacobian of :meth:`rates` (SI units of each rate per unit of each state).
+
+        Raises
+        ------
+        SimulationError
+            If ``z`` is not the loop's state, or the track is not four finite numbers.
+        SpeedError
+            If the speed at ``t`` is not a finite positive number.
+        """
         return self.jacobian_at_speed(t, z, self.speed(t))
 
     def jacobian_at_speed(self, t: float, z: np.ndarray, speed: float) -> np.ndarray:
-        """``d z_dot / d z`` at time ``t`` with the speed given."""
+        """``d z_dot / d z`` at time ``t`` with the speed given.
+
+        Parameters
+        ----------
+        t : float
+            The time, s.
+        z : numpy.ndarray of shape (n_states,)
+            The loop's state.
+        speed : float
+            The speed, m/s, used instead of ``speed(t)``.
+
+        Returns
+        -------
+        numpy.ndarray of shape (n_states, n_states)
+            The Jacobian of :meth:`rates_at_speed` (SI units of each rate per unit of each state).
+
+        Raises
+        ------
+        SimulationError
+            If ``z`` is not the loop's state, or the track is not four finite numbers.
+        SpeedError
+            If ``speed`` is not a finite positive number.
+        """
         if self.kernel is not None:
             from ..dynamics.compiled_loop import loop_jacobian
 
@@ -233,7 +384,33 @@ class NonlinearLoop:
 
     def rates_jacobian_and_speed_derivative(self, t: float, z: np.ndarray, speed: float
                                             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``z_dot``, ``d z_dot / d z`` and ``d z_dot / d v`` from one evaluation of the car's laws."""
+        """``z_dot``, ``d z_dot / d z`` and ``d z_dot / d v`` from one evaluation of the car's laws.
+
+        Parameters
+        ----------
+        t : float
+            The time, s.
+        z : numpy.ndarray of shape (n_states,)
+            The loop's state.
+        speed : float
+            The speed ``v``, m/s.
+
+        Returns
+        -------
+        rates : numpy.ndarray of shape (n_states,)
+            ``z_dot``, as :meth:`rates_at_speed`.
+        jacobian : numpy.ndarray of shape (n_states, n_states)
+            ``d z_dot / d z``, as :meth:`jacobian_at_speed`.
+        speed_derivative : numpy.ndarray of shape (n_states,)
+            ``d z_dot / d v`` (per m/s; zero outside the car's accelerations).
+
+        Raises
+        ------
+        SimulationError
+            If ``z`` is not the loop's state, or the track is not four finite numbers.
+        SpeedError
+            If ``speed`` is not a finite positive number.
+        """
         if self.kernel is not None:
             from ..dynamics.compiled_loop import loop_rates_jacobian_and_speed
 
@@ -313,8 +490,33 @@ class NonlinearLoop:
 
     # ------------------------------------------------------------------ the plant alone, command held
     def held_rates(self, t: float, z_plant: np.ndarray, command: np.ndarray) -> np.ndarray:
-        """Rates of the car and its actuators (``[x; actuator states]``) with the limited ``command``
-        held (a sampled controller's zero-order hold)."""
+        """Rates of the car and its actuators (``[x; actuator states]``) with the limited ``command`` held.
+
+        A sampled controller's zero-order hold (a loop with a controller): the command is applied
+        as given, the caller having limited it.
+
+        Parameters
+        ----------
+        t : float
+            The time, s (the speed is ``speed(t)``).
+        z_plant : numpy.ndarray of shape (n_plant,)
+            The state of the car and its actuators (the loop's state without the controller's).
+        command : numpy.ndarray of shape (4,)
+            The commanded force of each actuator held over the sample, N.
+
+        Returns
+        -------
+        numpy.ndarray of shape (n_plant,)
+            The rates of ``z_plant``, in their SI units per s.
+
+        Raises
+        ------
+        SimulationError
+            If ``z_plant`` is not the plant's state (finite numbers of the right size; the numpy way
+            checks the car's part), or the track is not four finite numbers.
+        SpeedError
+            If the speed at ``t`` is not a finite positive number.
+        """
         if self.kernel is not None:
             from ..dynamics.compiled_loop import held_rates
 
@@ -325,11 +527,47 @@ class NonlinearLoop:
                                   command)
 
     def held_jacobian(self, t: float, z_plant: np.ndarray) -> np.ndarray:
-        """``d (held_rates) / d z_plant``."""
+        """``d (held_rates) / d z_plant``.
+
+        Parameters
+        ----------
+        t : float
+            The time, s (the speed is ``speed(t)``).
+        z_plant : numpy.ndarray of shape (n_plant,)
+            The state of the car and its actuators.
+
+        Returns
+        -------
+        numpy.ndarray of shape (n_plant, n_plant)
+            The Jacobian of :meth:`held_rates` with the command held (SI units of each rate per unit
+            of each state).
+
+        Raises
+        ------
+        SimulationError
+            If the car's part of ``z_plant`` is not finite numbers of the right size, or the track is
+            not four finite numbers.
+        SpeedError
+            If the speed at ``t`` is not a finite positive number.
+        """
         return self._plant_jacobian(self.car.jacobian(z_plant[:self.car.n_states], self.speed(t),
                                                     self._track(t)))
 
     def absolute_tolerance(self, rtol: float) -> np.ndarray:
+        """The integrator's absolute tolerance of each state: :data:`ABSOLUTE_TOLERANCES` times ``rtol``.
+
+        Parameters
+        ----------
+        rtol : float
+            The integrator's relative tolerance, dimensionless (not checked here).
+
+        Returns
+        -------
+        numpy.ndarray of shape (n_states,)
+            ``1e-3 rtol`` m (rad) for the displacements and damper strokes, ``1e-2 rtol`` m/s (rad/s)
+            for the rates, ``1e3 rtol`` N (N/s) for the actuator states, ``1e-3 rtol`` for the
+            controller's.
+        """
         tolerance = np.empty(self.n_states)
         tolerance[:N_DOF] = ABSOLUTE_TOLERANCES["displacement"] * rtol
         tolerance[N_DOF:2 * N_DOF] = ABSOLUTE_TOLERANCES["rate"] * rtol
@@ -342,8 +580,26 @@ class NonlinearLoop:
 
 @dataclass
 class NonlinearRun:
-    """A nonlinear simulation: time (s), the loop's states at those times, and named signals. A
-    sampled run holds the plant's states only, and the commanded and applied forces it computed."""
+    """A nonlinear simulation: time (s), the loop's states at those times, and named signals.
+
+    A sampled run holds the plant's states only, and the commanded and applied forces it computed.
+
+    Parameters
+    ----------
+    time : numpy.ndarray of shape (k,)
+        The output times, s.
+    states : numpy.ndarray of shape (k, n)
+        The states at those times, one row each: the loop's (``loop.n_states``), or for a sampled run
+        the car's and its actuators' (SI units: m, rad, m/s, rad/s, N).
+    loop : NonlinearLoop
+        The loop simulated.
+    rhs_evaluations : int, optional
+        How many times the rates were evaluated (dimensionless count); default 0.
+    commanded : numpy.ndarray of shape (k, 4) or None, optional
+        The commanded forces of a sampled run, N; ``None`` (default): computed from the states.
+    applied : numpy.ndarray of shape (k, 4) or None, optional
+        The applied forces of a sampled run, N; ``None`` (default): computed from the states.
+    """
 
     time: np.ndarray
     states: np.ndarray
@@ -354,11 +610,29 @@ class NonlinearRun:
 
     @property
     def final_state(self) -> np.ndarray:
+        """The last row of :attr:`states`: the state at the end of the run (SI units)."""
         return self.states[-1]
 
     def signals(self) -> dict[str, np.ndarray]:
-        """Wheelset displacements relative to the track, lateral and Y forces, flange forces, speeds,
-        commanded and applied forces: arrays (time x 4) in SI units."""
+        """The run's wheel-rail signals, speeds and forces, in SI units.
+
+        Wheelset displacements relative to the track, lateral and Y forces, flange forces, speeds,
+        commanded and applied forces: arrays (time x 4; the speed: time) in SI units.
+
+        Returns
+        -------
+        dict of str to numpy.ndarray
+            Arrays of shape (k, 4), one column per wheelset: ``y_rel_track`` (m), ``lateral_force``,
+            ``wheel_lateral_force``, ``flange_force`` (N), ``saturation`` (dimensionless;
+            :meth:`NonlinearCar.wheel_rail_signals <railcar.dynamics.nonlinear.NonlinearCar.wheel_rail_signals>`),
+            ``commanded_force`` and ``applied_force`` (N; zeros for the passive car); and ``speed``, of
+            shape (k,), m/s.
+
+        Raises
+        ------
+        SimulationError
+            If a speed of the run is not finite and positive.
+        """
         loop, car = self.loop, self.loop.car
         count = self.time.size
         speed = (loop.speed.at(self.time) if isinstance(loop.speed, SpeedRamp)
@@ -400,9 +674,49 @@ def _start(loop: NonlinearLoop, initial_state: np.ndarray | None, size: int) -> 
 def simulate_nonlinear(loop: NonlinearLoop, duration_s: float, initial_state: np.ndarray | None = None,
                        output_dt_s: float = 1e-3, rtol: float = DEFAULT_RTOL, method: str = DEFAULT_METHOD,
                        max_step_s: float = DEFAULT_MAX_STEP_S, start_s: float = 0.0) -> NonlinearRun:
-    """Integrate ``loop`` for ``duration_s`` from ``initial_state`` (default rest; a 34-vector is the
-    car's state with the actuators and the controller at rest), output every ``output_dt_s``.
-    Raises :class:`~railcar.errors.SimulationError` if the integrator fails."""
+    """Integrate ``loop`` for ``duration_s`` from ``initial_state``, output every ``output_dt_s``.
+
+    The initial state defaults to rest; a 34-vector is the car's state with the actuators and the
+    controller at rest. Scipy's ``solve_ivp`` integrates, given the loop's exact Jacobian for the
+    implicit methods; ``method="RK45"`` on a compiled loop runs scipy's algorithm compiled (module
+    docstring).
+
+    Parameters
+    ----------
+    loop : NonlinearLoop
+        The loop to integrate.
+    duration_s : float
+        The time integrated, s; finite and positive.
+    initial_state : numpy.ndarray or None, optional
+        The state at ``start_s``: the car's 34 (``[q; q_dot]``), the car's with its damper strokes,
+        the plant's (with the actuator states) or the whole loop's, the rest at rest (SI units);
+        ``None`` (default): rest.
+    output_dt_s : float, optional
+        The output step, s, positive; default 1e-3. The grid ends exactly at the duration, its step
+        ``duration_s / round(duration_s / output_dt_s)`` (one step for a shorter duration).
+    rtol : float, optional
+        The integrator's relative tolerance, dimensionless; default :data:`DEFAULT_RTOL` (1e-6);
+        the absolute ones follow (:meth:`NonlinearLoop.absolute_tolerance`).
+    method : str, optional
+        Scipy's integration method (``"LSODA"``, ``"Radau"``, ``"BDF"``, ``"RK45"``, ...); default
+        :data:`DEFAULT_METHOD` (``"LSODA"``).
+    max_step_s : float, optional
+        The longest step, s, positive; default :data:`DEFAULT_MAX_STEP_S` (0.01 s).
+    start_s : float, optional
+        The time of ``initial_state``, s; default 0 (the speed, disturbance and track are functions
+        of this time).
+
+    Returns
+    -------
+    NonlinearRun
+        The output times (s) and the loop's states at them, with the count of rate evaluations.
+
+    Raises
+    ------
+    SimulationError
+        If ``duration_s``, ``output_dt_s`` or (compiled RK45) ``max_step_s`` is not positive, the
+        initial state has a size the loop does not take or is not finite, or the integrator fails.
+    """
     from scipy.integrate import solve_ivp
 
     duration_s = as_positive("duration", duration_s, "s", SimulationError)
@@ -425,10 +739,10 @@ def simulate_nonlinear(loop: NonlinearLoop, duration_s: float, initial_state: np
         if status != 0:
             raise SimulationError(f"the nonlinear simulation failed: {_TOO_SMALL}")
         return NonlinearRun(times, states, loop, rhs_evaluations=int(evaluations))
-    # the Jacobian for the methods that use it (scipy warns that the explicit ones ignore it)
-    jacobian = loop.jacobian if method in _IMPLICIT_METHODS else None
-    solution = solve_ivp(loop.rates, (times[0], times[-1]), z0, method=method, t_eval=times, jac=jacobian,
-                         rtol=rtol, atol=loop.absolute_tolerance(rtol), max_step=max_step_s)
+    # the Jacobian for the methods that use it only (scipy warns that the explicit ones ignore it, even None)
+    jacobian = {"jac": loop.jacobian} if method in _IMPLICIT_METHODS else {}
+    solution = solve_ivp(loop.rates, (times[0], times[-1]), z0, method=method, t_eval=times, rtol=rtol,
+                         atol=loop.absolute_tolerance(rtol), max_step=max_step_s, **jacobian)
     if not solution.success:
         raise SimulationError(f"the nonlinear simulation failed at t = {solution.t[-1]:.4g} s: {solution.message}")
     return NonlinearRun(solution.t, solution.y.T, loop, rhs_evaluations=int(solution.nfev))
@@ -437,18 +751,53 @@ def simulate_nonlinear(loop: NonlinearLoop, duration_s: float, initial_state: np
 def simulate_nonlinear_sampled(loop: NonlinearLoop, implementation: DigitalImplementation, duration_s: float,
                                initial_state: np.ndarray | None = None, rtol: float = DEFAULT_RTOL
                                ) -> NonlinearRun:
-    """The nonlinear car with ``loop``'s controller run as ``implementation`` says: sampled at its
-    rate with its sensor noise, discretised its way, the command delayed by its samples and limited
-    to its force limit, held between samples (as :func:`railcar.controllers.simulate_digital_loop`
-    does for the linear plant). The controller runs discretised, exactly as on the vehicle; between
-    samples the car and its actuators, whose fastest modes (a few hundred 1/s) are slow against the
-    sample period, are integrated by :data:`HELD_METHOD` with its error control, usually one step
-    per period. The loop's own force limit is not used: the implementation's is.
+    """The nonlinear car with ``loop``'s controller run as ``implementation`` says.
+
+    Sampled at its rate with its sensor noise, discretised its way, the command delayed by its
+    samples and limited to its force limit, held between samples (as
+    :func:`railcar.controllers.simulate_digital_loop` does for the linear plant). The controller
+    runs discretised, exactly as on the vehicle; between samples the car and its actuators, whose
+    fastest modes (a few hundred 1/s) are slow against the sample period, are integrated by
+    :data:`HELD_METHOD` with its error control, usually one step per period. The loop's own force
+    limit is not used: the implementation's is.
 
     With the implementation's force rate limit or sensor quantisation, the readings are quantised
     after the noise (:func:`~railcar.controllers.sampled.quantise_readings`) and the command rate
     limited by :meth:`DigitalController.step <railcar.controllers.sampled.DigitalController.step>`
-    itself: the run takes this loop in Python, not the compiled one (which has neither)."""
+    itself: the run takes this loop in Python, not the compiled one (which has neither).
+
+    Parameters
+    ----------
+    loop : NonlinearLoop
+        The loop, with a controller.
+    implementation : DigitalImplementation
+        The sample rate, delay, discretisation, force limit, sensor noise and options
+        (:class:`~railcar.controllers.DigitalImplementation`).
+    duration_s : float
+        The time simulated, s; finite, positive and at least one sample period.
+    initial_state : numpy.ndarray or None, optional
+        The state at 0: the car's 34 (``[q; q_dot]``), the car's with its damper strokes or the
+        plant's (with the actuator states), the rest at rest (SI units; a whole loop's state is
+        accepted, its controller part not used); ``None`` (default): rest.
+    rtol : float, optional
+        The relative tolerance of the integration between samples, dimensionless; default
+        :data:`DEFAULT_RTOL` (1e-6).
+
+    Returns
+    -------
+    NonlinearRun
+        The sample times (s), the plant's states at them and the commanded and applied forces (N).
+
+    Raises
+    ------
+    SimulationError
+        If ``loop`` has no controller, ``duration_s`` is not a finite positive number of at least
+        one sample period, the initial state has a size the loop does not take or is not finite, or
+        the integration fails or diverges.
+    DigitalImplementationError
+        If the controller cannot be discretised as ``implementation`` says, or the sensor noise
+        levels or quantisation steps are not one per measured output.
+    """
     from scipy.integrate import solve_ivp
 
     from ..controllers.sampled import DigitalController, quantise_readings, sensor_noise_samples, sensor_resolutions
@@ -495,6 +844,26 @@ def simulate_nonlinear_sampled(loop: NonlinearLoop, implementation: DigitalImple
     return NonlinearRun(time, states, loop, evaluations, commanded, applied)
 
 
+def _controller_steps(digital: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``digital``'s state steps for each set of channels the limit holds, ``(Ad, Bd, H)`` stacked
+    (:attr:`DigitalController.steps <railcar.controllers.sampled.DigitalController.steps>`: the step
+    ``Ad[S] x + Bd[S] y + H[S] limited``); a controller without them holds its anti-windup correction
+    ``B_aw (limited - command)`` over the period, the same step written per set of held channels."""
+    steps = getattr(digital, "steps", None)
+    if steps is not None:
+        return steps
+    n, p, r = digital.Ad.shape[0], digital.Bd.shape[1], digital.Cd.shape[0]
+    if digital.anti_windup is None:
+        return digital.Ad[None], digital.Bd[None], np.zeros((1, n, r))
+    count = 1 << r
+    Ad, Bd, H = np.empty((count, n, n)), np.empty((count, n, p)), np.empty((count, n, r))
+    for held in range(count):
+        correction = digital.anti_windup * np.array([(held >> i) & 1 for i in range(r)], dtype=float)[None, :]
+        Ad[held], Bd[held], H[held] = digital.Ad - correction @ digital.Cd, digital.Bd - correction @ digital.Dd, \
+            correction
+    return Ad, Bd, H
+
+
 def _sampled_compiled(loop: NonlinearLoop, digital: Any, time: np.ndarray, z: np.ndarray, noise: np.ndarray,
                       tolerance: np.ndarray, rtol: float) -> NonlinearRun:
     """:func:`simulate_nonlinear_sampled` by :func:`railcar.dynamics.compiled_loop.sampled_run`: ``digital``'s
@@ -502,15 +871,13 @@ def _sampled_compiled(loop: NonlinearLoop, digital: Any, time: np.ndarray, z: np
     from ..dynamics.compiled_loop import rk45_coefficients, sampled_run
 
     r = digital.Cd.shape[0]
-    anti_windup = digital.anti_windup if digital.anti_windup is not None else np.zeros((digital.Ad.shape[0], 0))
     limit = np.inf if digital.limit is None else float(digital.limit)
     if not np.all(np.isfinite(z)):
         raise SimulationError("the initial state must be finite")
     states, commanded, applied, evaluations, failed, status = sampled_run(
         loop.kernel, loop._speed_numbers(), time, np.ascontiguousarray(z, dtype=float),
         np.ascontiguousarray(noise, dtype=float).reshape(time.size, -1),
-        *(np.ascontiguousarray(a, dtype=float) for a in (digital.Ad, digital.Bd, digital.Cd, digital.Dd,
-                                                          anti_windup)),
+        *(np.ascontiguousarray(a, dtype=float) for a in (*_controller_steps(digital), digital.Cd, digital.Dd)),
         limit, len(digital.pending), rtol, tolerance, rk45_coefficients())
     if failed >= 0:
         what = _TOO_SMALL if status == -1 else "diverged"
