@@ -1,4 +1,5 @@
-"""The README is the front door: its Python example must run as written."""
+"""The README is the front door and docs/getting-started.md the first page of the site: their Python
+examples and their ``railcar`` commands must run as written."""
 
 from __future__ import annotations
 
@@ -8,20 +9,28 @@ from pathlib import Path
 
 import pytest
 
-README = Path(__file__).resolve().parents[1] / "README.md"
+ROOT = Path(__file__).resolve().parents[1]
+README = ROOT / "README.md"
+#: The pages whose examples a newcomer runs first
+PAGES = (README, ROOT / "docs" / "getting-started.md")
+
+
+def _blocks(language: str) -> list[str]:
+    pattern = rf"```{language}\n(.*?)```"
+    return [block for page in PAGES for block in re.findall(pattern, page.read_text(encoding="utf-8"), flags=re.S)]
 
 
 @pytest.mark.slow
 def test_readme_python_example_runs():
-    blocks = re.findall(r"```python\n(.*?)```", README.read_text(encoding="utf-8"), flags=re.S)
-    assert blocks, "README has a Python example"
+    blocks = _blocks("python")
+    assert blocks, "the getting-started page has a Python example"
     for block in blocks:
-        exec(compile(block, "README.md", "exec"), {})
+        exec(compile(block, "getting-started.md", "exec"), {})
 
 
 def readme_commands():
     commands = []
-    for block in re.findall(r"```sh\n(.*?)```", README.read_text(encoding="utf-8"), flags=re.S):
+    for block in _blocks("sh"):
         for line in block.splitlines():
             line = line.split("#", 1)[0].strip()
             if line.startswith("railcar "):
@@ -32,7 +41,7 @@ def readme_commands():
 
 @pytest.mark.slow
 def test_readme_tour_commands_run(tmp_path, monkeypatch, capsys):
-    """Every `railcar ...` line of the README's shell blocks runs and exits 0."""
+    """Every `railcar ...` line of the shell blocks of the README and the getting-started page runs and exits 0."""
     from railcar.cli import main
 
     monkeypatch.chdir(tmp_path)

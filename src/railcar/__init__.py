@@ -25,9 +25,13 @@ user needs; every subpackage lists the rest in its own ``__all__``.
 (4, 16, False)
 """
 
+from importlib.metadata import version as _installed_version
 from typing import TYPE_CHECKING
 
 from .lazy import lazy_names
+
+#: The installed package's version (its metadata, set in pyproject.toml; ``railcar --version``).
+__version__ = _installed_version("railcar")
 
 if TYPE_CHECKING:  # what the names are, for type checkers and editors; at run time they load lazily
     from .controllers import (

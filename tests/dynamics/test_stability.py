@@ -14,7 +14,8 @@ from railcar.errors import SpeedError
 from railcar.vehicle import VehicleParameters, bundled_vehicle_names
 from tests.helpers import independent_critical_speed_of, pencil_max_real
 
-README = Path(__file__).resolve().parents[2] / "README.md"
+#: The page that states the default and bundled vehicles' critical speeds
+GETTING_STARTED = Path(__file__).resolve().parents[2] / "docs" / "getting-started.md"
 
 
 @pytest.fixture(scope="module")
@@ -46,22 +47,22 @@ def test_critical_speed_does_not_depend_on_the_grid(default_vehicle):
 
 
 @pytest.mark.slow
-def test_critical_speed_stated_in_readme(independent_critical_speed):
-    text = README.read_text(encoding="utf-8")
+def test_critical_speed_stated_in_the_getting_started_page(independent_critical_speed):
+    text = GETTING_STARTED.read_text(encoding="utf-8")
     match = re.search(r"passive critical speed of the default vehicle is \*\*([\d.]+) m/s\*\* "
                       r"\(([\d.]+) km/h\)", text)
-    assert match, "README must state the default vehicle's critical speed"
+    assert match, "docs/getting-started.md must state the default vehicle's critical speed"
     stated_m_s, stated_kmh = float(match.group(1)), float(match.group(2))
     assert stated_m_s == pytest.approx(independent_critical_speed, abs=0.01)
     assert stated_kmh == pytest.approx(independent_critical_speed * 3.6, abs=0.1)
 
 
 @pytest.mark.slow
-def test_every_bundled_vehicles_critical_speed_in_readme():
-    text = README.read_text(encoding="utf-8")
+def test_every_bundled_vehicles_critical_speed_in_the_getting_started_page():
+    text = GETTING_STARTED.read_text(encoding="utf-8")
     for name in bundled_vehicle_names():
         match = re.search(rf"\| `{name}` \|[^\n]*\| \*\*([\d.]+) m/s\*\* \(([\d.]+) km/h\) \|", text)
-        assert match, f"README's table of bundled vehicles must give the critical speed of {name}"
+        assert match, f"The table of bundled vehicles (docs/getting-started.md) must give the critical speed of {name}"
         independent = independent_critical_speed_of(VehicleParameters.bundled(name))
         assert float(match.group(1)) == pytest.approx(independent, abs=0.01), name
         assert float(match.group(2)) == pytest.approx(independent * 3.6, abs=0.1), name
