@@ -7,6 +7,7 @@ import pytest
 import railcar
 from railcar.cli import main
 from railcar.cli.robustness import (
+    DESIGN_SECONDS,
     OTHER_DESIGN_SECONDS,
     ROBUST_DESIGN_SECONDS,
     SCHEDULED_TRACK_SECONDS,
@@ -53,7 +54,11 @@ def test_the_time_estimate_counts_the_design_for_the_track_and_its_schedule():
     paper = RobustnessConfig(controllers=("lqg@wheelset",), design_track="paper")
     track = RobustnessConfig(controllers=("lqg@wheelset",))
     assert fixed_seconds(track) - fixed_seconds(paper) == pytest.approx(
-        TRACK_DESIGN_SECONDS - OTHER_DESIGN_SECONDS + SCHEDULED_TRACK_SECONDS)
+        TRACK_DESIGN_SECONDS["lqg"] - OTHER_DESIGN_SECONDS + SCHEDULED_TRACK_SECONDS)
+    hinf_paper = RobustnessConfig(controllers=("hinf@wheelset",), design_track="paper")
+    hinf_track = RobustnessConfig(controllers=("hinf@wheelset",))
+    assert fixed_seconds(hinf_track) - fixed_seconds(hinf_paper) == pytest.approx(
+        TRACK_DESIGN_SECONDS["hinf"] - DESIGN_SECONDS["hinf"])  # not scheduled with speed: no schedule
     skyhook = RobustnessConfig(controllers=("skyhook@wheelset",))  # cannot be designed for a track
     assert fixed_seconds(skyhook) == fixed_seconds(RobustnessConfig(controllers=("skyhook@wheelset",),
                                                                     design_track="paper"))

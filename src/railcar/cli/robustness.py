@@ -82,10 +82,13 @@ OTHER_DESIGN_SECONDS = 0.5
 #: 1.0 s), the stability map (0.3 to 0.8 s).
 STAGE_SECONDS = {"worst_case": 4.0, "critical_speeds": 1.2, "stability_map": 0.8}
 #: A design for the track (``--design-track``, by default) of a method that can be, s, measured as
-#: :data:`ROW_SECONDS` (LQG: 3 to 5 s), and its closed-loop critical speed scheduled, designed again
-#: at every speed of the search (LQG on the wheelset layout: 194 s, 40 designs, ten of them failing
-#: the force budget above 344 km/h).
-TRACK_DESIGN_SECONDS = 5.0
+#: :data:`ROW_SECONDS` (LQG: 3 to 5 s; H-infinity, its force weight searched over up to six
+#: syntheses: 7 to 16 s), and its closed-loop critical speed scheduled, designed again at every speed
+#: of the search for a method the registry schedules (LQG on the wheelset layout: 194 s, 40 designs,
+#: ten of them failing the force budget above 344 km/h). A method not listed:
+#: :data:`OTHER_TRACK_DESIGN_SECONDS`.
+TRACK_DESIGN_SECONDS = {"lqg": 5.0, "hinf": 20.0}
+OTHER_TRACK_DESIGN_SECONDS = 5.0
 SCHEDULED_TRACK_SECONDS = 200.0
 #: A design over uncertain cars (``--robust-cars``), s: LQG's eight candidates each designed and judged
 #: on the cars, measured as :data:`ROW_SECONDS` (17 to 31 s on 5 and 10 cars), rounded up.
@@ -146,7 +149,9 @@ def fixed_seconds(config: RobustnessConfig) -> float:
     total = 0.0
     for label in config.controllers:
         for_track = config.design_track != DESIGN_FOR_PAPER and track_designed(label)
-        total += (TRACK_DESIGN_SECONDS if for_track else DESIGN_SECONDS.get(_method(label), OTHER_DESIGN_SECONDS))
+        method = _method(label)
+        total += (TRACK_DESIGN_SECONDS.get(method, OTHER_TRACK_DESIGN_SECONDS) if for_track
+                  else DESIGN_SECONDS.get(method, OTHER_DESIGN_SECONDS))
         total += stages
         if for_track and config.critical_speeds and controller_case(label).entry.schedulable:
             total += SCHEDULED_TRACK_SECONDS

@@ -27,6 +27,14 @@ the closed loop ``F_l(P, K)`` is formed here and its norm computed (slycot ``ab1
 whose loop is unstable or whose norm exceeds gamma is discarded and the next scaling tried, and when
 none achieves its gamma the design is a :class:`~railcar.errors.DesignError` saying what each gave.
 The test also checks the achieved norm against a frequency sweep.
+
+With ``design_track`` (a :class:`~railcar.controllers.track_design.TrackDesign`) the design is for
+that track instead (:mod:`railcar.controllers.hinf_track`): the generalised plant of the H2 design
+for the track (the track's white noise, the estimator's model-error force and the sensor noise in;
+the weighted floor accelerations, the relative wheelset displacements and the rolled-off forces out;
+the hardware's input delay), the
+track's model reduced by balanced truncation, the force weight chosen to meet the force budget; the
+constant weights above then do not apply.
 """
 
 from __future__ import annotations
@@ -38,8 +46,9 @@ import numpy as np
 
 from ..errors import DesignError
 from ..lti import Plant, StateSpaceRealization, balance_state_space
-from ..units import as_positive, shown
+from ..units import as_integer, as_positive, shown
 from .base import check_plant
+from .hinf_track import ACHIEVED_NORM_RTOL, NORM_TOLERANCE, TRACK_MODEL_ORDER, design_hinf_for_track
 from .lqg import (
     DEFAULT_ACCELERATION_SCALE_M_S2,
     DEFAULT_DISPLACEMENT_SCALE_M,
@@ -52,6 +61,7 @@ from .lqg import (
 )
 from .realised import RealisedController
 from .sampled import DigitalImplementation
+from .track_design import TrackDesign
 
 __all__ = ["ACHIEVED_NORM_RTOL", "DEFAULT_ROLLOFF_HZ", "STATE_SCALINGS", "HinfDesigner", "generalised_plant",
            "state_scale"]
@@ -59,12 +69,11 @@ __all__ = ["ACHIEVED_NORM_RTOL", "DEFAULT_ROLLOFF_HZ", "STATE_SCALINGS", "HinfDe
 #: Above this frequency the force weight rises (by :data:`ROLLOFF_RISE` at high frequency), Hz.
 DEFAULT_ROLLOFF_HZ = 20.0
 ROLLOFF_RISE = 100.0
-#: How far the closed loop's norm may exceed slycot's gamma: ab13dd computes it to
-#: :data:`NORM_TOLERANCE` and the closed loop is formed in floating point, so a synthesis that
-#: achieves gamma agrees with it to far better than 1e-3 (1e-6 in the tests); the failure seen was a
-#: factor of 49.
-ACHIEVED_NORM_RTOL = 1.0e-3
-NORM_TOLERANCE = 1.0e-8
+# How far the closed loop's norm may exceed slycot's gamma, ACHIEVED_NORM_RTOL, and the tolerance of
+# ab13dd, NORM_TOLERANCE, are shared with the design for the track (railcar.controllers.hinf_track):
+# a synthesis that achieves gamma agrees with it to far better than 1e-3 (1e-6 in the tests); the
+# failure seen was a factor of 49.
+
 #: The diagonal similarities ``x = T x_s`` of the plant's states tried in turn (:func:`state_scale`):
 #: engineering units (:func:`railcar.controllers.lqg.engineering_scales`, about a millimetre and a
 #: kilonewton) then balanced (LAPACK ``gebal``, powers of two); engineering units alone; the SI
@@ -84,9 +93,48 @@ def state_scale(plant: Plant, scaling: str = STATE_SCALINGS[0]) -> np.ndarray:
 
 @dataclass
 class HinfDesigner:
-    """Settings of the H-infinity baseline (module docstring). ``implementation`` is the hardware
-    whose sensor noise the design weighs (``None``: the default implementation's);
-    ``sensor_noise_rms`` (``None``: the implementation's, per signal) puts one noise rms on every sensor."""
+    """Settings of the H-infinity baseline (module docstring).
+
+    ``implementation`` is the hardware whose sensor noise the design weighs (``None``: the default
+    implementation's); ``sensor_noise_rms`` (``None``: the implementation's, per signal) puts one
+    noise rms on every sensor. ``design_track`` designs for a track instead (module docstring), its
+    track model reduced to ``track_model_order`` states.
+
+    Parameters
+    ----------
+    displacement_scale_m : float, optional
+        The wheelset displacement that weighs one in the regulated outputs, m; default 1 mm.
+    acceleration_scale_m_s2 : float, optional
+        The car body lateral acceleration that weighs one, m/s^2; default 0.1 m/s^2.
+    force_scale_n : float, optional
+        The actuator force that weighs one below the roll-off, N; default 10 kN (the force limit).
+    disturbance_rms_n : float, optional
+        The disturbance force on each wheelset per unit exogenous input, N rms; default 1.5 kN (the
+        paper's disturbance).
+    sensor_noise_rms : float or None, optional
+        One noise rms on every sensor, in each sensor's SI unit (m, rad, m/s, rad/s); ``None`` (the
+        default): the implementation's, per signal.
+    rolloff_hz : float or None, optional
+        The frequency above which the force weight rises (by 100 at high frequency), Hz; default
+        20 Hz; ``None``: a constant force weight, no roll-off.
+    implementation : DigitalImplementation or None, optional
+        The hardware whose sensor noise is weighed (and, for a track, whose delay and force limit);
+        ``None`` (the default): the default implementation's.
+    design_track : TrackDesign or None, optional
+        A track to design for instead (:class:`~railcar.controllers.track_design.TrackDesign`); the
+        weights above then do not apply. ``None`` (the default): the constant-weight design.
+    track_model_order : int, optional
+        The number of states of the track's reduced model in a design for the track (at least 1);
+        default :data:`railcar.controllers.hinf_track.TRACK_MODEL_ORDER`.
+
+    Raises
+    ------
+    DesignError
+        When a scale, ``disturbance_rms_n``, ``sensor_noise_rms`` or ``rolloff_hz`` (unless ``None``)
+        is not a finite positive number, ``implementation`` is not a
+        :class:`~railcar.controllers.DigitalImplementation` or ``None``, ``design_track`` not a
+        ``TrackDesign`` or ``None``, or ``track_model_order`` not an integer of at least 1.
+    """
 
     name: ClassVar[str] = "hinf"
 
@@ -97,6 +145,11 @@ class HinfDesigner:
     sensor_noise_rms: float | None = None
     rolloff_hz: float | None = DEFAULT_ROLLOFF_HZ
     implementation: DigitalImplementation | None = None
+    #: a design for the track instead (:mod:`railcar.controllers.hinf_track`): the track's white noise
+    #: and the implementation's noise, delay and force limit; the weights above then do not apply
+    design_track: TrackDesign | None = None
+    #: the order of the track's reduced model in a design for the track
+    track_model_order: int = TRACK_MODEL_ORDER
 
     def __post_init__(self) -> None:
         self._check_settings()
@@ -116,14 +169,66 @@ class HinfDesigner:
         if self.implementation is not None and not isinstance(self.implementation, DigitalImplementation):
             raise DesignError(f"implementation must be a DigitalImplementation or None, got "
                               f"{shown(self.implementation)}")
+        if self.design_track is not None and not isinstance(self.design_track, TrackDesign):
+            raise DesignError(f"design_track must be a TrackDesign (railcar.studies.track_design) or None, got "
+                              f"{shown(self.design_track)}")
+        self.track_model_order = as_integer("track_model_order", self.track_model_order, minimum=1,
+                                            error=DesignError)
 
     def noise_levels(self, plant: Plant) -> np.ndarray:
-        """The noise rms of each measured signal the design weighs (module docstring)."""
+        """The noise rms of each measured signal the design weighs (module docstring).
+
+        Parameters
+        ----------
+        plant : Plant
+            The plant whose measured outputs are weighed.
+
+        Returns
+        -------
+        numpy.ndarray of shape (n_sensors,)
+            The noise rms of each measured output, in its SI unit: ``sensor_noise_rms`` on every
+            sensor when given, otherwise the implementation's
+            (:func:`railcar.controllers.sampled.sensor_noise_levels`).
+
+        Raises
+        ------
+        DesignError
+            When a sensor has no noise (the design would trust it infinitely).
+        DigitalImplementationError
+            When the implementation's noise levels are not one per measured output.
+        """
         return estimator_noise(plant, self.implementation, self.sensor_noise_rms, DEFAULT_SAMPLE_TIME_S)[0]
 
     def design(self, plant: Plant) -> RealisedController:
+        """The H-infinity controller of ``plant`` (module docstring).
+
+        Each state scaling of :data:`STATE_SCALINGS` is tried in turn until a synthesis achieves its
+        gamma; with ``design_track`` the design for the track is made instead.
+
+        Parameters
+        ----------
+        plant : Plant
+            The plant (with its actuators, where they are modelled), SI units.
+
+        Returns
+        -------
+        RealisedController
+            The controller, of the generalised plant's order; its ``design`` holds the weights, the
+            noise levels, gamma, the achieved norm, the state scaling used and every synthesis tried.
+
+        Raises
+        ------
+        ValidationError
+            When ``plant`` is not a plant.
+        DesignError
+            When a setting is not of its kind (see the class), a sensor has no noise, no scaling gives
+            a synthesis whose closed loop is stable and achieves gamma, or the design for the track
+            fails.
+        """
         check_plant(plant)
         self._check_settings()
+        if self.design_track is not None:
+            return self._design_for_track(plant)
         r, p = plant.B.shape[1], plant.C.shape[0]
         attempts = []
         for scaling in STATE_SCALINGS:
@@ -153,6 +258,17 @@ class HinfDesigner:
                   "state_scaling": scaling, "syntheses": attempts}
         return RealisedController(self.name, plant, realization, design,
                                   {"generalised_plant_A": np.asarray(P.A), "closed_loop_A": np.asarray(closed.A)})
+
+    def _design_for_track(self, plant: Plant) -> RealisedController:
+        """:func:`~railcar.controllers.hinf_track.design_hinf_for_track` on this designer's hardware: the
+        sensor noise it is designed for, the computation delay plus half a sample of hold as the input
+        delay, the force limit for the budget."""
+        implementation = self.implementation or DigitalImplementation()
+        noise_rms, interval_s = estimator_noise(plant, self.implementation, self.sensor_noise_rms,
+                                                DEFAULT_SAMPLE_TIME_S)
+        input_delay_s = (implementation.delay_samples + 0.5) * implementation.sample_time
+        return design_hinf_for_track(plant, self.design_track, noise_rms, interval_s, input_delay_s,
+                                     implementation.force_limit_n, self.name, self.track_model_order)
 
 
 def _synthesis(P, nmeas: int, ncon: int):

@@ -12,6 +12,7 @@ from .margins import DiskMargin, LoopMargins, delay_margin, disk_margin, loop_at
 from .named import NamedSystem
 from .plant import LinearPlant, Plant
 from .polynomial import determinant_roots, polynomial_from_roots
+from .reduction import BalancedTruncation, balanced_truncation
 from .simulation import (
     HOLDS,
     DiscreteSystem,
@@ -43,6 +44,7 @@ from .structure import (
 __all__ = [
     "HOLDS",
     "NOISE_GROUP",
+    "BalancedTruncation",
     "DiscreteSystem",
     "DiskMargin",
     "LeftMatrixFraction",
@@ -56,6 +58,7 @@ __all__ = [
     "StateSpaceRealization",
     "balance_state_space",
     "balance_system_matrix",
+    "balanced_truncation",
     "controllability_margin",
     "delay_margin",
     "determinant_roots",
