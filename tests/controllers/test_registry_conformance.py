@@ -29,7 +29,7 @@ from railcar.controllers import (
     sampled_loop,
 )
 from railcar.controllers.base import MIN_DECAY_RATE_PER_S
-from railcar.controllers.registry import CASE_ALIASES
+from railcar.controllers.registry import CASE_ALIASES, controller_entry
 from railcar.dynamics import build_plant
 from railcar.dynamics.sensors import NAMED_LAYOUTS
 from railcar.errors import ControllerSelectionError, DesignError, NoFeasibleDesignError
@@ -233,3 +233,11 @@ def test_every_command_offers_every_entry(command, capsys):
         assert entry.name in text, (command, entry.name)
     for alias in CASE_ALIASES:
         assert alias in text, (command, alias)
+
+
+def test_a_case_alias_given_where_a_method_is_asked_is_refused_as_a_case_not_as_unknown():
+    with pytest.raises(ControllerSelectionError) as refused:
+        controller_entry("colocated")
+    message = str(refused.value)
+    assert "sliding-manifold@wheelset" in message and "not a design method" in message
+    assert "did you mean 'colocated'" not in message

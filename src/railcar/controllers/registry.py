@@ -57,7 +57,41 @@ CASE_SEPARATOR = "@"
 
 @dataclass(frozen=True)
 class ControllerEntry:
-    """One design method (module docstring)."""
+    """One design method (module docstring).
+
+    Parameters
+    ----------
+    name : str
+        The method's name, as commands and files write it (``"lqg"``); must be the designer class's
+        ``name``.
+    designer_class : type
+        The designer (a :class:`~railcar.controllers.Designer`), usually a dataclass whose fields are
+        its settings and, where it models them, the hardware fields ``actuator`` and ``implementation``.
+    summary : str
+        One line on the method, for help texts and reports.
+    layouts : tuple of str
+        The named sensor layouts (:data:`railcar.dynamics.NAMED_LAYOUTS`) it is offered on, the
+        default first; at least one.
+    with_actuators : bool
+        Whether it is designed on the plant with the hardware's actuators (it models them); otherwise
+        on the ideal plant.
+    schedulable : bool
+        Whether it is quick enough to be designed again at every speed of a search.
+    aliases : tuple of str, optional
+        Other names accepted for it (``("h-infinity",)``); default none.
+    custom_signals : bool, optional
+        Whether it is also designed on a custom list of measured signals (``railcar design
+        --signals``); default ``True``.
+    measures : bool, optional
+        Whether it measures anything (the passive car does not: one case, no layout in its label);
+        default ``True``.
+
+    Raises
+    ------
+    DesignError
+        When the designer class's ``name`` is not ``name``, or ``layouts`` is empty or names a layout
+        that is not a named one.
+    """
 
     name: str
     designer_class: type
@@ -85,22 +119,64 @@ class ControllerEntry:
 
     @property
     def default_layout(self) -> str:
+        """The layout it is designed on when none is named: the first of ``layouts``."""
         return self.layouts[0]
 
     def supports(self, layout: str) -> bool:
+        """Whether the method is offered on the sensor layout ``layout``.
+
+        Parameters
+        ----------
+        layout : str
+            A named sensor layout (``"wheelset"``).
+
+        Returns
+        -------
+        bool
+            ``True`` when ``layout`` is one of ``layouts``.
+        """
         return layout in self.layouts
 
     def settings(self) -> tuple[str, ...]:
-        """The designer's settings (its dataclass fields other than the hardware)."""
+        """The designer's settings (its dataclass fields other than the hardware).
+
+        Returns
+        -------
+        tuple of str
+            The names of the designer class's dataclass fields, in order, without ``actuator`` and
+            ``implementation``; empty when the designer is not a dataclass.
+        """
         if not dataclasses.is_dataclass(self.designer_class):
             return ()
         return tuple(f.name for f in dataclasses.fields(self.designer_class) if f.name not in HARDWARE_FIELDS)
 
     def designer(self, hardware: Any = None, **settings: Any) -> Designer:
-        """The designer with ``settings`` (only those it has: any other is a
-        :class:`~railcar.errors.DesignError` naming it) and, where it models the hardware, the
-        ``actuator`` and ``implementation`` of ``hardware`` (anything with those two attributes, such
-        as :class:`railcar.evaluation.Hardware`; ``None``: the designer's own defaults)."""
+        """The designer with ``settings`` and, where it models the hardware, that of ``hardware``.
+
+        Only settings the designer has are accepted: any other is a
+        :class:`~railcar.errors.DesignError` naming it.
+
+        Parameters
+        ----------
+        hardware : object, optional
+            Anything with the attributes ``actuator`` and ``implementation``, such as
+            :class:`railcar.evaluation.Hardware`: those the designer has as fields are passed to it.
+            ``None`` (the default): the designer's own defaults.
+        **settings
+            The designer's settings by name (see :meth:`settings`), in the units of its fields (a name
+            such as ``damping_n_s_m`` carries its unit).
+
+        Returns
+        -------
+        Designer
+            An instance of ``designer_class``.
+
+        Raises
+        ------
+        DesignError
+            When a setting is not one of the designer's. A bad value of a known setting is refused by
+            the designer's constructor, with its own error.
+        """
         known = self.settings()
         for key in settings:
             if key not in known:
@@ -114,13 +190,23 @@ class ControllerEntry:
 
 @dataclass(frozen=True)
 class ControllerCase:
-    """One design method on one sensor layout."""
+    """One design method on one sensor layout.
+
+    Parameters
+    ----------
+    entry : ControllerEntry
+        The design method.
+    layout : str
+        The named sensor layout it is designed on (for a method that measures nothing, only the
+        signals of its zero realisation).
+    """
 
     entry: ControllerEntry
     layout: str
 
     @property
     def method(self) -> str:
+        """The design method's name (``entry.name``)."""
         return self.entry.name
 
     @property
@@ -164,19 +250,52 @@ CASE_ALIASES: dict[str, tuple[str, str]] = {
 
 
 def controller_names_text(with_all: bool = True) -> str:
-    """The names a user may give (``all`` too where a list is asked for), for help texts and errors."""
+    """The names a user may give (``all`` too where a list is asked for), for help texts and errors.
+
+    Parameters
+    ----------
+    with_all : bool, optional
+        Start with ``all`` (where a list of controllers is asked for); default ``True``.
+
+    Returns
+    -------
+    str
+        The comma-separated names: ``all`` (with ``with_all``), every registered method, then the
+        paper's case aliases (:data:`CASE_ALIASES`).
+    """
     return ", ".join([ALL] * with_all + [*CONTROLLERS, *CASE_ALIASES])
 
 
 def controller_entry(name: str) -> ControllerEntry:
     """The entry named ``name`` (or one of its aliases), or a
-    :class:`~railcar.errors.ControllerSelectionError` naming the known ones."""
+    :class:`~railcar.errors.ControllerSelectionError` naming the known ones.
+
+    Parameters
+    ----------
+    name : str
+        A method's name or alias, in any case, surrounding spaces ignored (``"LQG"``, ``"none"``).
+
+    Returns
+    -------
+    ControllerEntry
+        The entry of :data:`CONTROLLERS` of that name.
+
+    Raises
+    ------
+    ControllerSelectionError
+        When ``name`` is not a string or names no method (the message suggests the closest name and
+        lists the known ones; a case alias such as ``colocated`` is not a method).
+    """
     if not isinstance(name, str):
         raise ControllerSelectionError(f"a controller is named by a string, got {shown(name)}")
     key = name.strip().lower()
     for entry in CONTROLLERS.values():
         if key == entry.name or key in entry.aliases:
             return entry
+    if key in CASE_ALIASES:
+        method, layout = CASE_ALIASES[key]
+        raise ControllerSelectionError(f"{name.strip()!r} is a case ({method}@{layout}), not a design method; "
+                                       f"name a method here: {', '.join(CONTROLLERS)}")
     known = [*CONTROLLERS, *(alias for entry in CONTROLLERS.values() for alias in entry.aliases), *CASE_ALIASES]
     hint = difflib.get_close_matches(key, known, n=1)
     suggestion = f" (did you mean {hint[0]!r}?)" if hint else ""
@@ -236,10 +355,34 @@ def _cases_of(item: str, layouts: tuple[str, ...] | None) -> list[ControllerCase
 
 def resolve_cases(names: str | Sequence[str], layouts: str | Sequence[str] | None = None
                   ) -> tuple[ControllerCase, ...]:
-    """The cases of ``names`` (a comma string or a list of methods, aliases, ``METHOD@LAYOUT`` and
-    ``all``), each bare method on every one of ``layouts`` it is offered on (``None``: its
-    default layout), in order, each once. Unknown names and layouts, and an explicit layout the
-    method is not offered on, are a :class:`~railcar.errors.ControllerSelectionError`."""
+    """The cases of ``names``, each bare method on every one of ``layouts`` it is offered on.
+
+    In order, each once. Unknown names and layouts, and an explicit layout the method is not
+    offered on, are a :class:`~railcar.errors.ControllerSelectionError`.
+
+    Parameters
+    ----------
+    names : str or sequence of str
+        A comma string or a list of methods, aliases, ``METHOD@LAYOUT`` labels, the paper's case
+        aliases (``colocated``, ``non-colocated``) and ``all`` (every registered method); case and
+        surrounding spaces are ignored.
+    layouts : str or sequence of str or None, optional
+        The named sensor layouts (a comma string or a list) each bare method is crossed with; a
+        method not offered on some of them gets the others. ``None`` (the default): each method on
+        its default layout. A method that measures nothing gets one case, on the first layout.
+
+    Returns
+    -------
+    tuple of ControllerCase
+        The cases, in the order of ``names`` and then of ``layouts``, without repeats (by label).
+
+    Raises
+    ------
+    ControllerSelectionError
+        When a name, alias or layout is unknown or not a string, ``layouts`` is empty, a label names
+        a layout its method is not offered on (or a layout for the passive car), a bare method is
+        offered on none of ``layouts``, or there is no name at all.
+    """
     checked = None if layouts is None else _check_layouts(
         layouts.split(",") if isinstance(layouts, str) else layouts)
     cases: list[ControllerCase] = []
@@ -255,13 +398,50 @@ def resolve_cases(names: str | Sequence[str], layouts: str | Sequence[str] | Non
 
 
 def case_labels(names: str | Sequence[str], layouts: str | Sequence[str] | None = None) -> tuple[str, ...]:
-    """The labels of :func:`resolve_cases` (what a study's configuration keeps)."""
+    """The labels of :func:`resolve_cases` (what a study's configuration keeps).
+
+    Parameters
+    ----------
+    names : str or sequence of str
+        The controllers, as for :func:`resolve_cases`.
+    layouts : str or sequence of str or None, optional
+        The sensor layouts, as for :func:`resolve_cases`; default ``None`` (each method's default).
+
+    Returns
+    -------
+    tuple of str
+        Each case's ``METHOD@LAYOUT`` label (``passive`` alone), in the order of :func:`resolve_cases`.
+
+    Raises
+    ------
+    ControllerSelectionError
+        As :func:`resolve_cases`.
+    """
     return tuple(case.label for case in resolve_cases(names, layouts))
 
 
 def controller_case(name: str, layouts: str | Sequence[str] | None = None) -> ControllerCase:
-    """The one case ``name`` stands for (a label, an alias, or a method on its default layout or the
-    one layout of ``layouts``); a :class:`~railcar.errors.ControllerSelectionError` if it is several."""
+    """The one case ``name`` stands for; a :class:`~railcar.errors.ControllerSelectionError` if it is several.
+
+    Parameters
+    ----------
+    name : str
+        A label (``lqg@bogie``), an alias (``colocated``), or a method, on its default layout or the
+        one layout of ``layouts``.
+    layouts : str or sequence of str or None, optional
+        The sensor layouts, as for :func:`resolve_cases`; default ``None`` (the method's default).
+
+    Returns
+    -------
+    ControllerCase
+        The case.
+
+    Raises
+    ------
+    ControllerSelectionError
+        When ``name`` stands for several cases (``all``, or a method on several of ``layouts``), or
+        for the reasons of :func:`resolve_cases`.
+    """
     cases = resolve_cases([name], layouts)
     if len(cases) != 1:
         raise ControllerSelectionError(f"{name!r} is {len(cases)} controllers ({', '.join(c.label for c in cases)}); "
