@@ -35,7 +35,8 @@ def _submodules(package_name: str) -> list[str]:
         return [package_name]
     found = [package_name]
     for info in pkgutil.walk_packages(package.__path__, package_name + "."):
-        found.append(info.name)
+        if not info.name.endswith(".__main__"):  # importing it would run the program
+            found.append(info.name)
     return found
 
 

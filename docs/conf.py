@@ -77,6 +77,27 @@ sphinx_gallery_conf = {
 }
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from api_pages import write_api_pages  # noqa: E402
+from api_pages import API_MODULES, defining_name, write_api_pages  # noqa: E402
 
 write_api_pages(Path(__file__).resolve().parent / "api")
+
+
+def _resolve_reexport(app, env, node, contnode):
+    """A reference to a re-exported name (``railcar.controllers.Controller``) links to the page of the
+    name where it is defined (``railcar.controllers.base.Controller``), as the reference documents it."""
+    target = node.get("reftarget", "")
+    package, _, name = target.rpartition(".")
+    if node.get("refdomain") != "py" or package not in API_MODULES:
+        return None
+    try:
+        qualified = defining_name(package, name)
+    except (ImportError, AttributeError, TypeError, OSError):
+        return None
+    if qualified == target:
+        return None
+    return env.get_domain("py").resolve_xref(env, node["refdoc"], app.builder, node["reftype"], qualified, node,
+                                             contnode)
+
+
+def setup(app):
+    app.connect("missing-reference", _resolve_reexport)

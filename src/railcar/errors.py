@@ -88,11 +88,21 @@ class ValidationError(RailcarError, ValueError):
 class ParameterError(ValidationError):
     """An invalid vehicle parameter: unknown, missing, wrong type, non-finite or out of range.
 
+    Parameters
+    ----------
+    message : str
+        The one-line explanation, naming the parameter and the value.
+    key : str or None, optional
+        The parameter name (or file section) concerned; ``None`` (the default) when there is none.
+    value : object, optional
+        The offending value, as given (a number in the parameter's SI unit, a string from a file);
+        ``None`` (the default) when the value is missing.
+
     Attributes
     ----------
-    key:
+    key : str or None
         The parameter name (or file section) concerned, or ``None``.
-    value:
+    value : object
         The offending value, or ``None`` when the value is missing.
     """
 
@@ -127,8 +137,7 @@ class DisturbanceError(ValidationError):
 
 
 class DigitalImplementationError(ValidationError):
-    """Settings of a sampled (digital) implementation that cannot be simulated, or a sampled loop
-    that diverges."""
+    """Settings of a sampled (digital) implementation that cannot be simulated, or a diverging sampled loop."""
 
 
 class InterconnectionError(ValidationError):
@@ -152,7 +161,7 @@ class ParallelError(ValidationError):
 
 
 class AnalysisError(RailcarError, ArithmeticError):
-    """An analysis that cannot give a meaningful answer (for example a singular H_rho)."""
+    """An analysis that cannot give a meaningful answer (for example a singular ``H_rho``)."""
 
 
 class RelativeDegreeError(AnalysisError):
@@ -160,8 +169,10 @@ class RelativeDegreeError(AnalysisError):
 
 
 class PlausibilityWarning(RailcarError, UserWarning):  # noqa: N818 (a warning, named as one)
-    """A value that is valid but outside the range of real vehicles (the command line's ``--strict``
-    turns it into an error)."""
+    """A value that is valid but outside the range of real vehicles.
+
+    The command line's ``--strict`` turns it into an error.
+    """
 
 
 class ModelRangeWarning(RailcarError, UserWarning):  # noqa: N818 (a warning, named as one)
@@ -181,7 +192,21 @@ class DesignError(RailcarError, ValueError):
 
 
 class AssumptionError(DesignError):
-    """An assumption of the paper's Theorem 1 fails; ``check`` is the failed assumption check."""
+    """An assumption of the paper's Theorem 1 fails; ``check`` is the failed assumption check.
+
+    Parameters
+    ----------
+    message : str
+        The one-line explanation: the paper's reference of the assumption and why it fails.
+    check : AssumptionCheck or None, optional
+        The failed check (``railcar.controllers.sliding_manifold.AssumptionCheck``: its name, whether it
+        passed, the detail, the paper's reference and its numbers); ``None`` (the default) when there is none.
+
+    Attributes
+    ----------
+    check : AssumptionCheck or None
+        The failed check given, or ``None``.
+    """
 
     def __init__(self, message: str, check: object = None) -> None:
         super().__init__(message)
@@ -189,37 +214,117 @@ class AssumptionError(DesignError):
 
 
 class NotControllableError(AssumptionError):
-    """The plant is not controllable (Theorem 1 asks for a completely controllable plant)."""
+    """The plant is not controllable (Theorem 1 asks for a completely controllable plant).
+
+    Parameters
+    ----------
+    message : str
+        The one-line explanation: the paper's reference and the smallest singular value ratio of the
+        scaled PBH pencil.
+    check : AssumptionCheck or None, optional
+        The failed check, named ``"controllable"`` (see :class:`AssumptionError`); ``None`` (the default)
+        when there is none.
+    """
 
 
 class NotObservableError(AssumptionError):
-    """The plant is not observable (Theorem 1 asks for a completely observable plant)."""
+    """The plant is not observable (Theorem 1 asks for a completely observable plant).
+
+    Parameters
+    ----------
+    message : str
+        The one-line explanation: the paper's reference and the smallest singular value ratio of the
+        scaled PBH pencil.
+    check : AssumptionCheck or None, optional
+        The failed check, named ``"observable"`` (see :class:`AssumptionError`); ``None`` (the default)
+        when there is none.
+    """
 
 
 class NonMinimumPhaseError(AssumptionError):
-    """Assumption (i): an invariant zero is not in the open left half plane."""
+    """Assumption (i): an invariant zero is not in the open left half plane.
+
+    Parameters
+    ----------
+    message : str
+        The one-line explanation: the paper's reference and the largest real part of the invariant zeros.
+    check : AssumptionCheck or None, optional
+        The failed check, named ``"minimum_phase"`` (see :class:`AssumptionError`); ``None`` (the default)
+        when there is none.
+    """
 
 
 class UnmatchedDisturbanceError(AssumptionError):
-    """Assumption (ii): the disturbance input is not in the range of B."""
+    """Assumption (ii): the disturbance input is not in the range of B.
+
+    Parameters
+    ----------
+    message : str
+        The one-line explanation: the paper's reference and the unmatched fraction of the disturbance input.
+    check : AssumptionCheck or None, optional
+        The failed check, named ``"matched_disturbance"`` (see :class:`AssumptionError`); ``None`` (the
+        default) when there is none.
+    """
 
 
 class SingularMarkovParameterError(AssumptionError):
-    """Assumption (iii): H_rho is singular, the relative degree is not uniform, or a lower
-    Markov parameter is not zero."""
+    """Assumption (iii): ``H_rho`` is singular, the relative degree is not uniform, or a lower
+    Markov parameter is not zero.
+
+    Parameters
+    ----------
+    message : str
+        The one-line explanation: the paper's reference and what fails.
+    check : AssumptionCheck or None, optional
+        The failed check, named ``"relative_degree"`` or ``"H_rho_invertible"`` (see
+        :class:`AssumptionError`); ``None`` (the default) when there is none.
+    """
 
 
 class OrderError(AssumptionError):
-    """nu < rho: the controller would not be proper."""
+    """``nu < rho``: the controller would not be proper.
+
+    Parameters
+    ----------
+    message : str
+        The one-line explanation: the paper's reference, ``nu`` and ``rho``.
+    check : AssumptionCheck or None, optional
+        The failed check, named ``"nu_at_least_rho"`` (see :class:`AssumptionError`); ``None`` (the default)
+        when there is none.
+    """
 
 
 class NotHurwitzError(AssumptionError):
-    """Conditions (10), (11), (14) or (12): a polynomial or W is not Hurwitz."""
+    """Conditions (10), (11), (14) or (12): a polynomial or W is not Hurwitz.
+
+    Parameters
+    ----------
+    message : str
+        The one-line explanation: the paper's condition and the largest real part of the roots.
+    check : AssumptionCheck or None, optional
+        The failed check, named ``"condition_10"``, ``"condition_11"``, ``"condition_14"`` or
+        ``"condition_12"`` (see :class:`AssumptionError`); ``None`` (the default) when there is none.
+    """
 
 
 class NoFeasibleDesignError(DesignError):
     """A constrained design search found no candidate that meets the constraints; ``search`` holds
-    every candidate with its figures (the evidence)."""
+    every candidate with its figures (the evidence).
+
+    Parameters
+    ----------
+    message : str
+        The one-line explanation: the search, its constraints and the evidence in short.
+    search : list of dict or None, optional
+        The search's record: one dict per candidate with its settings and figures (raised with one by
+        :class:`~railcar.controllers.ConstrainedSlidingDesigner` and :class:`~railcar.controllers.LQGDesigner`);
+        ``None`` (the default) when there is none.
+
+    Attributes
+    ----------
+    search : list of dict or None
+        The ``search`` given.
+    """
 
     def __init__(self, message: str, search: object = None) -> None:
         super().__init__(message)
@@ -231,9 +336,21 @@ class UnstableDesignError(DesignError):
 
 
 class Interrupted(BaseException):
-    """The run was interrupted by a signal (Ctrl-C, SIGTERM); the command line exits 128 + the signal
-    number after the ``finally`` blocks have cleaned up. Not a :class:`RailcarError`: like
-    ``KeyboardInterrupt`` it must pass every ``except Exception``."""
+    """The run was interrupted by a signal (Ctrl-C, SIGTERM).
+
+    The command line exits 128 + the signal number after the ``finally`` blocks have cleaned up.
+    Not a :class:`RailcarError`: like ``KeyboardInterrupt`` it must pass every ``except Exception``.
+
+    Parameters
+    ----------
+    signal_number : int
+        The number of the signal that stopped the run (2 for SIGINT, 15 for SIGTERM).
+
+    Attributes
+    ----------
+    signal_number : int
+        The ``signal_number`` given.
+    """
 
     def __init__(self, signal_number: int) -> None:
         super().__init__(signal_number)
@@ -241,4 +358,5 @@ class Interrupted(BaseException):
 
     @property
     def exit_status(self) -> int:
+        """The command line's exit status for this signal: 128 + the signal number (130 for SIGINT)."""
         return 128 + self.signal_number

@@ -71,7 +71,13 @@ _WORKER_CONTEXT: Any = None
 
 def usable_cpus() -> int:
     """The CPUs this process may run on: its affinity (what ``taskset`` or a container's cpuset
-    allows), or every CPU of the machine where the affinity is not known."""
+    allows), or every CPU of the machine where the affinity is not known.
+
+    Returns
+    -------
+    int
+        The number of CPUs, at least 1.
+    """
     try:
         return len(os.sched_getaffinity(0)) or 1
     except (AttributeError, OSError):
@@ -80,7 +86,26 @@ def usable_cpus() -> int:
 
 def check_workers(workers: int, name: str = "workers") -> int:
     """``workers`` as an int: at least 1, at most :data:`MAX_WORKERS_PER_CPU` x the CPUs this process
-    may use (:func:`usable_cpus`; ``name`` is the option or field named in the error)."""
+    may use (:func:`usable_cpus`; ``name`` is the option or field named in the error).
+
+    Parameters
+    ----------
+    workers : int
+        The number of worker processes asked for (an integer, Python or numpy).
+    name : str, optional
+        The option or field named in the error message; default ``"workers"``.
+
+    Returns
+    -------
+    int
+        ``workers``, checked.
+
+    Raises
+    ------
+    railcar.errors.ParallelError
+        If ``workers`` is not an integer, is below 1, or exceeds :data:`MAX_WORKERS_PER_CPU`
+        times :func:`usable_cpus`.
+    """
     workers = as_integer(name, workers, minimum=1, error=ParallelError)
     cpus = usable_cpus()
     limit = MAX_WORKERS_PER_CPU * cpus
@@ -93,7 +118,27 @@ def check_workers(workers: int, name: str = "workers") -> int:
 
 def check_scheduler_address(address: str) -> str:
     """``address`` if it is a Dask scheduler's address (``tcp://host:port``), else a one-line
-    :class:`~railcar.errors.ParallelError` naming it and the expected form."""
+    :class:`~railcar.errors.ParallelError` naming it and the expected form.
+
+    The form is ``[protocol://]host:port``: the protocol one of ``dask.distributed``'s that take a
+    host and a port (``tcp``, the default, ``tls``, ``ws``, ``wss``, ``ucx``), an IPv6 host in
+    brackets, the port from 1 to 65535; surrounding blanks are allowed. Nothing is contacted.
+
+    Parameters
+    ----------
+    address : str
+        The scheduler's address, e.g. ``"tcp://127.0.0.1:8786"``.
+
+    Returns
+    -------
+    str
+        ``address``, unchanged (blanks included).
+
+    Raises
+    ------
+    railcar.errors.ParallelError
+        If ``address`` is not a string of that form.
+    """
     match = _ADDRESS.fullmatch(address.strip()) if isinstance(address, str) else None
     if match is None or (match["protocol"] or "tcp") not in _PROTOCOLS or not 0 < int(match["port"]) < 65536:
         raise ParallelError(f"--scheduler {address!r} is not the address of a Dask scheduler: expected "
@@ -151,7 +196,48 @@ def run_tasks(function: Callable[[Context, Task], Result], context: Context, tas
               ) -> Iterator[tuple[int, Result]]:
     """``(position in tasks, function(context, task))`` for every task, as each completes (module
     docstring). ``function`` must be importable by name (a module-level function) for workers.
-    ``if_lost``: what to add to the error of a Dask cluster that lost its workers."""
+    ``if_lost``: what to add to the error of a Dask cluster that lost its workers.
+
+    A generator: nothing is checked or started until the first result is asked for. Every task
+    runs with the BLAS limited to one thread.
+
+    Parameters
+    ----------
+    function : callable
+        ``function(context, task)``, giving the task's result; a module-level function (picklable
+        by name) when the tasks run on workers.
+    context : object
+        What every task shares (picklable for workers): sent once per process, or once to a Dask
+        cluster.
+    tasks : sequence
+        The tasks, each picklable for workers.
+    workers : int, optional
+        Local worker processes: 1 (the default) runs the tasks in this process, in order; more
+        start that many ``spawn`` processes (no more than there are tasks). Ignored with a
+        ``scheduler``, but still checked.
+    scheduler : str or None, optional
+        The address of a Dask scheduler (``tcp://host:port``) to run the tasks on; ``None`` (the
+        default) runs them here.
+    if_lost : callable or None, optional
+        Called without arguments when a Dask cluster is lost, giving a str added to the error
+        (what became of the finished work); ``None`` (the default) adds nothing.
+
+    Yields
+    ------
+    position : int
+        The task's position in ``tasks``.
+    result : object
+        ``function(context, task)``; the pairs come in the order the tasks complete.
+
+    Raises
+    ------
+    railcar.errors.ParallelError
+        If ``workers`` is not an integer from 1 to :data:`MAX_WORKERS_PER_CPU` times
+        :func:`usable_cpus`, ``scheduler`` is not a scheduler's address, ``dask.distributed``
+        is not installed, the scheduler cannot be reached or no worker joins within
+        :data:`WORKER_WAIT_S`, or the cluster loses its scheduler or its workers while the tasks
+        run. An exception of ``function`` itself is raised as it is.
+    """
     workers = check_workers(workers)
     if scheduler is not None:
         address = check_scheduler_address(scheduler)

@@ -79,18 +79,50 @@ class Controller(Protocol):
     name: str
 
     @property
-    def plant(self) -> Plant: ...
+    def plant(self) -> Plant:
+        """The plant the controller was designed for."""
+        ...
 
     @property
-    def sensor_layout(self) -> str: ...
+    def sensor_layout(self) -> str:
+        """The name of the sensor layout it measures (the design plant's)."""
+        ...
 
     @property
-    def realization(self) -> StateSpaceRealization: ...
+    def realization(self) -> StateSpaceRealization:
+        """Its continuous state-space form: input y (SI units of the sensors), output u (N)."""
+        ...
 
-    def closed_loop(self, plant: Plant | None = None) -> NamedSystem: ...
+    def closed_loop(self, plant: Plant | None = None) -> NamedSystem:
+        """The loop with ``plant``.
+
+        Parameters
+        ----------
+        plant : Plant or None, optional
+            A plant with the design plant's measured outputs and inputs; ``None`` (the default) for
+            the design plant.
+
+        Returns
+        -------
+        NamedSystem
+            The closed loop, with at least the input group ``disturbance`` and the output groups
+            ``measured``, ``control`` and the plant's others.
+        """
+        ...
 
     def frequency_response(self, s: complex) -> np.ndarray:
-        """``K(s)``, from y to u, evaluated as accurately as the controller allows."""
+        """``K(s)``, from y to u, evaluated as accurately as the controller allows.
+
+        Parameters
+        ----------
+        s : complex
+            The Laplace variable, rad/s (``1j * omega`` on the imaginary axis).
+
+        Returns
+        -------
+        numpy.ndarray of shape (n_actuators, n_sensors)
+            ``K(s)``, complex: N per unit of each measured output.
+        """
         ...
 
     def to_dict(self) -> dict[str, Any]: ...
@@ -102,12 +134,44 @@ class Designer(Protocol):
 
     name: str
 
-    def design(self, plant: Plant) -> Controller: ...
+    def design(self, plant: Plant) -> Controller:
+        """The controller this method designs for ``plant``.
+
+        Parameters
+        ----------
+        plant : Plant
+            The plant, SI units.
+
+        Returns
+        -------
+        Controller
+            The designed controller.
+        """
+        ...
 
 
 def check_plant_fits(controller: Controller, plant: Plant) -> Plant:
     """``plant``, or :class:`~railcar.errors.InterconnectionError` unless it measures and actuates
-    the same signals as the plant the controller was designed for."""
+    the same signals as the plant the controller was designed for.
+
+    Parameters
+    ----------
+    controller : Controller
+        The controller (what a designer's ``design(plant)`` returns).
+    plant : Plant
+        The plant to check.
+
+    Returns
+    -------
+    Plant
+        ``plant`` itself.
+
+    Raises
+    ------
+    InterconnectionError
+        When ``controller`` is not a controller, ``plant`` not a plant, or the plant's measured
+        outputs or inputs (names, in order) differ from the design plant's.
+    """
     check_controller(controller, InterconnectionError)
     check_plant(plant, InterconnectionError)
     design = controller.plant
@@ -121,7 +185,29 @@ def check_plant_fits(controller: Controller, plant: Plant) -> Plant:
 
 def direct_closed_loop(controller: Controller, plant: Plant | None = None) -> NamedSystem:
     """The direct interconnection (:func:`railcar.lti.feedback`) of ``plant`` (default the design
-    plant) with the controller's realisation; its sensor-noise inputs are ``noise_<sensor>``."""
+    plant) with the controller's realisation; its sensor-noise inputs are ``noise_<sensor>``.
+
+    Parameters
+    ----------
+    controller : Controller
+        The controller; its ``realization`` is closed around the plant.
+    plant : Plant or None, optional
+        A plant with the design plant's measured outputs and inputs; ``None`` (the default) for the
+        design plant.
+
+    Returns
+    -------
+    NamedSystem
+        The closed loop named ``<method>_closed_loop``: state ``[x; x_c]``, the plant's input groups
+        other than ``control`` plus the group ``sensor_noise`` (one input per sensor, in its unit), the
+        plant's output groups plus ``control`` (the actuator forces, N).
+
+    Raises
+    ------
+    InterconnectionError
+        When ``controller`` is not a controller, or ``plant`` is not a plant or does not fit (see
+        :func:`check_plant_fits`).
+    """
     check_controller(controller, InterconnectionError)
     plant = controller.plant if plant is None else check_plant_fits(controller, plant)
     return feedback(plant.system, controller.realization,
@@ -130,7 +216,26 @@ def direct_closed_loop(controller: Controller, plant: Plant | None = None) -> Na
 
 
 def controller_header(controller: Controller) -> dict[str, Any]:
-    """The part of ``to_dict()`` every controller shares: method, design point, signals, order."""
+    """The part of ``to_dict()`` every controller shares: method, design point, signals, order.
+
+    Parameters
+    ----------
+    controller : Controller
+        The controller.
+
+    Returns
+    -------
+    dict
+        ``controller`` (the method name), ``vehicle`` (the design plant's vehicle name, or ``None``),
+        ``speed_m_s`` (its design speed, m/s, or ``None``), ``sensor_layout``, ``measured_outputs``
+        and ``control_inputs`` (lists of names), and ``controller_order`` (the realisation's number of
+        states).
+
+    Raises
+    ------
+    ValidationError
+        When ``controller`` is not a controller.
+    """
     check_controller(controller)
     plant = controller.plant
     vehicle = getattr(plant, "vehicle", None)

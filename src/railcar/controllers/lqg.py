@@ -109,11 +109,52 @@ def _relative_residual(terms: tuple[np.ndarray, np.ndarray, np.ndarray], scale: 
 
 @dataclass
 class LQGDesigner:
-    """Settings of the LQG baseline (module docstring); ``aggressiveness`` multiplies the force scale
-    (10: forces a hundred times as cheap in the cost). ``implementation`` is the hardware the
-    estimator is designed for (its sensor noise per signal and its sample time; ``None``: the default
-    implementation's noise sampled every ``sample_time_s``, which is otherwise the implementation's);
-    ``sensor_noise_rms`` (``None``: the implementation's, per signal) puts one noise rms on every sensor."""
+    """Settings of the LQG baseline (module docstring).
+
+    ``aggressiveness`` multiplies the force scale (10: forces a hundred times as cheap in the cost).
+    ``implementation`` is the hardware the estimator is designed for (its sensor noise per signal and
+    its sample time; ``None``: the default implementation's noise sampled every ``sample_time_s``,
+    which is otherwise the implementation's); ``sensor_noise_rms`` (``None``: the implementation's,
+    per signal) puts one noise rms on every sensor.
+
+    Parameters
+    ----------
+    displacement_scale_m : float, optional
+        Bryson's scale of each wheelset displacement, m; default 1 mm.
+    acceleration_scale_m_s2 : float, optional
+        Bryson's scale of the car body lateral acceleration, m/s^2; default 0.1 m/s^2.
+    force_scale_n : float, optional
+        Bryson's scale of each actuator force, N; default 10 kN (the force limit).
+    aggressiveness : float, optional
+        The factor on ``force_scale_n``, dimensionless; default 1.
+    disturbance_rms_n : float, optional
+        The rms of the disturbance force on each wheelset the estimator expects (spread over the
+        paper's 0.5 to 10 Hz band), N; default 1.5 kN.
+    sensor_noise_rms : float or None, optional
+        One noise rms on every sensor, in each sensor's SI unit (m, rad, m/s, rad/s); ``None`` (the
+        default): the implementation's, per signal.
+    sample_time_s : float, optional
+        The interval of the sensor noise's samples without an implementation, s; default 1 ms. With
+        an implementation it must be left at the default or equal the implementation's sample time.
+    implementation : DigitalImplementation or None, optional
+        The hardware the estimator is designed for (and, for a track, whose delay and force limit);
+        ``None`` (the default): the default implementation at ``sample_time_s``.
+    design_track : TrackDesign or None, optional
+        A track to design for instead (:class:`~railcar.controllers.track_design.TrackDesign`):
+        H2 on the car on that track; the weights above then do not apply. ``None`` (the default): the
+        LQG design of the module docstring.
+    robust_cars : int, optional
+        With ``design_track``, how many seeded uncertain cars the design must also be stable on,
+        sampled (0 or more; default 0).
+
+    Raises
+    ------
+    DesignError
+        When a scale, ``aggressiveness``, ``disturbance_rms_n``, ``sample_time_s`` or
+        ``sensor_noise_rms`` (unless ``None``) is not a finite positive number, ``implementation`` is not
+        a :class:`~railcar.controllers.DigitalImplementation` or ``None``, ``robust_cars`` is not an
+        integer of at least 0, or ``robust_cars`` is given without ``design_track``.
+    """
 
     name: ClassVar[str] = "lqg"
 
@@ -225,6 +266,33 @@ class LQGDesigner:
         return dataclasses.replace(chosen, design=chosen.design | {"robust_search": search})
 
     def design(self, plant: Plant) -> RealisedController:
+        """The LQG controller of ``plant`` (module docstring), or with ``design_track`` the H2 design
+        for the track.
+
+        Parameters
+        ----------
+        plant : Plant
+            The plant (with its actuators, where they are modelled), SI units.
+
+        Returns
+        -------
+        RealisedController
+            ``x_e_dot = (A - B K - L C) x_e + L y``, ``u = -K x_e``; its ``design`` holds the weights,
+            the noise levels, the Riccati residuals and the largest real parts of the regulator's and
+            estimator's poles, its ``matrices`` the gains and covariances (``K``, ``L``, ``P``, ``Q``,
+            ``R``, ``N``, ``W``, ``V``, ...).
+
+        Raises
+        ------
+        ValidationError
+            When ``plant`` is not a plant.
+        DesignError
+            When a setting is not of its kind (see the class), a sensor has no noise, ``sample_time_s``
+            contradicts the implementation's, a Riccati equation cannot be solved, or the design for
+            the track fails.
+        NoFeasibleDesignError
+            With ``robust_cars``, when no candidate design is stable, sampled, on every design car.
+        """
         import control
 
         check_plant(plant)

@@ -59,7 +59,23 @@ def _kinematics(plant: Plant) -> tuple[np.ndarray, bool]:
 
 @dataclass
 class SkyhookDesigner:
-    """Damping ``c`` (N s/m) and the differentiator's corner (Hz)."""
+    """Damping ``c`` (N s/m) and the differentiator's corner (Hz).
+
+    Parameters
+    ----------
+    damping_n_s_m : float, optional
+        The damping ``c`` of each actuator against the absolute lateral velocity of its point, N s/m;
+        default 40 kN s/m (ten times the Manchester vehicle's primary lateral damping of a wheelset).
+    differentiator_hz : float, optional
+        The corner ``w_f / (2 pi)`` of the band-limited differentiator ``s w_f / (s + w_f)``, Hz, used
+        when the layout measures displacements; default 50 Hz (above the car's modes and hunting,
+        below the Nyquist frequency of a 1 kHz implementation).
+
+    Raises
+    ------
+    DesignError
+        When ``damping_n_s_m`` or ``differentiator_hz`` is not a finite positive number.
+    """
 
     name: ClassVar[str] = "skyhook"
 
@@ -71,6 +87,32 @@ class SkyhookDesigner:
         self.differentiator_hz = as_positive("differentiator corner", self.differentiator_hz, "Hz", DesignError)
 
     def design(self, plant: Plant) -> RealisedController:
+        """The skyhook damper ``u_i = -c v_i`` on ``plant``'s sensors (see the module docstring).
+
+        Parameters
+        ----------
+        plant : Plant
+            The plant, SI units; its sensors must include the four wheelset velocities ``y_i_dot``
+            (m/s), the four wheelset displacements ``y_i`` (m), or both bogie frames' lateral
+            displacement and yaw ``y_b1``, ``alpha_b1``, ``y_b2``, ``alpha_b2`` (m, rad; the plant
+            must then have a ``vehicle`` for the half wheelbase ``l``).
+
+        Returns
+        -------
+        RealisedController
+            The damper: a static gain ``-c T`` on measured velocities, otherwise a first-order
+            band-limited differentiator per actuator (four states); its ``design`` holds
+            ``damping_n_s_m``, ``differentiator_hz`` (``None`` for measured velocities) and
+            ``velocity_from``.
+
+        Raises
+        ------
+        ValidationError
+            When ``plant`` is not a plant.
+        DesignError
+            When the settings were changed to values that are not finite and positive, or the
+            sensors give none of the velocities above.
+        """
         check_plant(plant)
         c = as_positive("skyhook damping", self.damping_n_s_m, "N s/m", DesignError)
         corner = 2 * np.pi * as_positive("differentiator corner", self.differentiator_hz, "Hz", DesignError)

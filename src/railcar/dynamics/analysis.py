@@ -56,6 +56,18 @@ class Mode:
     ``energy_shares`` is the share of each DOF in the mode's mass-weighted
     amplitude ``m_i |phi_i|^2`` (kinetic energy distribution), so that metres
     and radians are compared in joules, not in their own units.
+
+    Parameters
+    ----------
+    eigenvalue : complex
+        The eigenvalue of the plant's A, 1/s.
+    frequency_hz : float
+        Its damped frequency ``|Im(lambda)| / (2 pi)``, Hz (0 for a real eigenvalue).
+    damping_ratio : float
+        ``-Re(lambda) / |lambda|``, dimensionless (1 for an eigenvalue at zero).
+    energy_shares : dict of str to float
+        The share of each degree of freedom (:data:`DOF_NAMES`) in the mode's kinetic energy,
+        dimensionless, summing to 1.
     """
 
     eigenvalue: complex
@@ -86,8 +98,28 @@ def _mode_from_eigenpair(eigenvalue: complex, vector: np.ndarray, masses: np.nda
 
 
 def modal_analysis(plant: RailcarPlant) -> list[Mode]:
-    """All 34 modes of the plant, oscillatory ones once per conjugate pair included twice,
-    sorted by decreasing real part (least stable first)."""
+    """All modes of the plant, sorted by decreasing real part (least stable first).
+
+    There is one mode per state: 34, plus one per Maxwell element when the vehicle has series
+    damper stiffness. An oscillatory mode is included twice, once per eigenvalue of its
+    conjugate pair (the upper one first). The energy shares are taken from the displacement
+    part of each eigenvector.
+
+    Parameters
+    ----------
+    plant : RailcarPlant
+        The plant (:func:`~railcar.dynamics.build_plant`).
+
+    Returns
+    -------
+    list of Mode
+        One :class:`Mode` per eigenvalue of ``plant.A``.
+
+    Raises
+    ------
+    ValidationError
+        If ``plant`` is not a :class:`~railcar.dynamics.RailcarPlant`.
+    """
     check_railcar_plant(plant)
     eigenvalues, vectors = scipy.linalg.eig(plant.A)
     masses = np.diag(plant.model.mass)
@@ -97,7 +129,23 @@ def modal_analysis(plant: RailcarPlant) -> list[Mode]:
 
 
 def least_stable_mode(plant: RailcarPlant) -> Mode:
-    """The mode with the largest real part (the upper one of a conjugate pair)."""
+    """The mode with the largest real part (the upper one of a conjugate pair).
+
+    Parameters
+    ----------
+    plant : RailcarPlant
+        The plant (:func:`~railcar.dynamics.build_plant`).
+
+    Returns
+    -------
+    Mode
+        The first mode of :func:`modal_analysis`.
+
+    Raises
+    ------
+    ValidationError
+        If ``plant`` is not a :class:`~railcar.dynamics.RailcarPlant`.
+    """
     return modal_analysis(plant)[0]
 
 
@@ -112,37 +160,143 @@ def _structural(plant: object) -> Plant:
 
 
 def invariant_zeros(plant: RailcarPlant) -> np.ndarray:
-    """Invariant zeros from the actuator forces to the measured outputs."""
+    """Invariant zeros from the actuator forces to the measured outputs.
+
+    Parameters
+    ----------
+    plant : RailcarPlant or Plant
+        The plant: a :class:`~railcar.dynamics.RailcarPlant` or any :class:`~railcar.lti.Plant`
+        (its ``A``, ``B`` and ``C``).
+
+    Returns
+    -------
+    numpy.ndarray
+        The invariant zeros of ``(A, B, C)``, complex, 1/s (:func:`railcar.lti.structure.invariant_zeros_of`).
+
+    Raises
+    ------
+    ValidationError
+        If ``plant`` is not a plant.
+    """
     _structural(plant)
     return invariant_zeros_of(plant.A, plant.B, plant.C)
 
 
 def is_minimum_phase(plant: RailcarPlant) -> bool:
-    """True when every invariant zero lies in the open left half plane."""
+    """True when every invariant zero lies in the open left half plane.
+
+    Parameters
+    ----------
+    plant : RailcarPlant or Plant
+        The plant (its ``A``, ``B`` and ``C``; see :func:`invariant_zeros`).
+
+    Returns
+    -------
+    bool
+        Whether the plant is minimum phase (the paper's assumption on the zeros); a zero within
+        rounding of the imaginary axis counts as not in the open left half plane.
+
+    Raises
+    ------
+    ValidationError
+        If ``plant`` is not a plant.
+    """
     return in_open_left_half_plane(invariant_zeros(plant))
 
 
 def relative_degree(plant: RailcarPlant) -> RelativeDegree:
-    """Relative degree of the plant from the actuator forces to the measured outputs."""
+    """Relative degree of the plant from the actuator forces to the measured outputs.
+
+    The paper's assumption (iii): the MIMO relative degree from the Markov parameters
+    ``H_k = C A^(k-1) B``, with the scale-aware zero test of :func:`railcar.lti.structure.markov_parameters`.
+
+    Parameters
+    ----------
+    plant : RailcarPlant or Plant
+        The plant (its ``A``, ``B`` and ``C``; see :func:`invariant_zeros`).
+
+    Returns
+    -------
+    RelativeDegree
+        The row degrees, the common ``rho`` (``None`` when the rows disagree), ``H_rho`` in SI units
+        and its condition number (:class:`~railcar.lti.structure.RelativeDegree`).
+
+    Raises
+    ------
+    ValidationError
+        If ``plant`` is not a plant.
+    RelativeDegreeError
+        If an output has all its Markov parameters zero (no input reaches it).
+    """
     _structural(plant)
     return relative_degree_of(plant.A, plant.B, plant.C)
 
 
 def is_controllable(plant: RailcarPlant) -> bool:
-    """Scaled PBH controllability of (A, B) (see :data:`railcar.lti.structure.PBH_RTOL`)."""
+    """Scaled PBH controllability of (A, B) (see :data:`railcar.lti.structure.PBH_RTOL`).
+
+    Parameters
+    ----------
+    plant : RailcarPlant or Plant
+        The plant (its ``A`` and ``B``, the actuator forces).
+
+    Returns
+    -------
+    bool
+        Whether the controllability margin (:func:`railcar.lti.structure.controllability_margin`,
+        dimensionless) exceeds ``PBH_RTOL``.
+
+    Raises
+    ------
+    ValidationError
+        If ``plant`` is not a plant.
+    """
     _structural(plant)
     return controllability_margin(plant.A, plant.B)[0] > PBH_RTOL
 
 
 def is_observable(plant: RailcarPlant) -> bool:
-    """Scaled PBH observability of (A, C) (see :data:`railcar.lti.structure.PBH_RTOL`)."""
+    """Scaled PBH observability of (A, C) (see :data:`railcar.lti.structure.PBH_RTOL`).
+
+    Parameters
+    ----------
+    plant : RailcarPlant or Plant
+        The plant (its ``A`` and ``C``, the measured outputs).
+
+    Returns
+    -------
+    bool
+        Whether the observability margin (:func:`railcar.lti.structure.observability_margin`,
+        dimensionless) exceeds ``PBH_RTOL``.
+
+    Raises
+    ------
+    ValidationError
+        If ``plant`` is not a plant.
+    """
     _structural(plant)
     return observability_margin(plant.A, plant.C)[0] > PBH_RTOL
 
 
 @dataclass(frozen=True)
 class PlantAnalysis:
-    """Modes, relative degree, invariant zeros and PBH margins of one plant (``railcar model``)."""
+    """Modes, relative degree, invariant zeros and PBH margins of one plant (``railcar model``).
+
+    Parameters
+    ----------
+    plant : RailcarPlant
+        The plant analysed.
+    modes : list of Mode
+        Its modes, least stable first (:func:`modal_analysis`).
+    degree : RelativeDegree
+        Its relative degree from the actuator forces to the measured outputs (:func:`relative_degree`).
+    zeros : numpy.ndarray
+        Its invariant zeros, complex, 1/s (:func:`invariant_zeros`).
+    controllability_margin : float
+        The scaled PBH controllability margin of ``(A, B)``, dimensionless (0: an uncontrollable mode).
+    observability_margin : float
+        The scaled PBH observability margin of ``(A, C)``, dimensionless (0: an unobservable mode).
+    """
 
     plant: RailcarPlant = field(repr=False)
     modes: list[Mode] = field(repr=False)
@@ -153,23 +307,29 @@ class PlantAnalysis:
 
     @property
     def least_stable(self) -> Mode:
+        """The mode with the largest real part (1/s), the first of :attr:`modes`."""
         return self.modes[0]
 
     @property
     def least_damped_oscillatory(self) -> Mode | None:
+        """The oscillatory mode (positive imaginary part) of smallest damping ratio (dimensionless),
+        or ``None`` when no mode oscillates."""
         oscillatory = [m for m in self.modes if m.eigenvalue.imag > 0]
         return min(oscillatory, key=lambda m: m.damping_ratio) if oscillatory else None
 
     @property
     def minimum_phase(self) -> bool:
+        """True when every invariant zero lies in the open left half plane (:func:`is_minimum_phase`)."""
         return in_open_left_half_plane(self.zeros)
 
     @property
     def controllable(self) -> bool:
+        """True when the controllability margin (dimensionless) exceeds ``PBH_RTOL``."""
         return self.controllability_margin > PBH_RTOL
 
     @property
     def observable(self) -> bool:
+        """True when the observability margin (dimensionless) exceeds ``PBH_RTOL``."""
         return self.observability_margin > PBH_RTOL
 
     def to_dict(self) -> dict[str, Any]:
@@ -210,7 +370,25 @@ class PlantAnalysis:
 
 
 def analyse_plant(plant: RailcarPlant) -> PlantAnalysis:
-    """Everything ``railcar model`` reports about one plant."""
+    """Everything ``railcar model`` reports about one plant.
+
+    Parameters
+    ----------
+    plant : RailcarPlant
+        The plant (:func:`~railcar.dynamics.build_plant`).
+
+    Returns
+    -------
+    PlantAnalysis
+        Its modes, relative degree, invariant zeros and PBH margins.
+
+    Raises
+    ------
+    ValidationError
+        If ``plant`` is not a :class:`~railcar.dynamics.RailcarPlant`.
+    RelativeDegreeError
+        If an output has all its Markov parameters zero (no input reaches it).
+    """
     check_railcar_plant(plant)
     return PlantAnalysis(plant, modal_analysis(plant), relative_degree(plant), invariant_zeros(plant),
                          controllability_margin(plant.A, plant.B)[0],

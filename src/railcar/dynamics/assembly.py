@@ -145,13 +145,52 @@ def _bodies(vehicle: Any) -> dict[str, Body]:
 
 
 def wheelset_positions(vehicle: VehicleParameters) -> dict[str, float]:
-    """Longitudinal position of each wheelset in the car frame (x forward), in m."""
+    """Longitudinal position of each wheelset in the car frame (x forward), in m.
+
+    Wheelset 1 leads at ``L + l``, then 2 at ``L - l``, 3 at ``-L + l`` and 4 at ``-L - l``
+    (see the module docstring).
+
+    Parameters
+    ----------
+    vehicle : VehicleParameters
+        The vehicle (its half bogie spacing ``L`` and half wheelbase ``l``, m).
+
+    Returns
+    -------
+    dict of str to float
+        The x coordinate of each wheelset's centre, m, keyed by :data:`WHEELSETS` (``"1"`` to ``"4"``).
+
+    Raises
+    ------
+    ParameterError
+        If ``vehicle`` is not a :class:`~railcar.vehicle.VehicleParameters`.
+    """
     bodies = vehicle_bodies(vehicle)
     return {w: bodies[w].x_position for w in WHEELSETS}
 
 
 def wheelset_delays(vehicle: VehicleParameters, speed_m_s: float) -> dict[str, float]:
-    """Time after wheelset 1 at which each wheelset passes the same point of track, in s."""
+    """Time after wheelset 1 at which each wheelset passes the same point of track, in s.
+
+    Parameters
+    ----------
+    vehicle : VehicleParameters
+        The vehicle (its wheelset positions, :func:`wheelset_positions`).
+    speed_m_s : float
+        The vehicle speed, m/s; finite and positive.
+
+    Returns
+    -------
+    dict of str to float
+        The delay of each wheelset behind wheelset 1, s, keyed by :data:`WHEELSETS` (``0`` for ``"1"``).
+
+    Raises
+    ------
+    ParameterError
+        If ``vehicle`` is not a :class:`~railcar.vehicle.VehicleParameters`.
+    SpeedError
+        If ``speed_m_s`` is not a finite positive number.
+    """
     positions = wheelset_positions(vehicle)
     speed = as_speed(speed_m_s)
     return {w: (positions["1"] - positions[w]) / speed for w in WHEELSETS}
@@ -199,6 +238,30 @@ class SuspensionElement:
     ``body_b`` (x forward, y left, z up from the body's CG). ``coefficient``
     is the stiffness (N/m) or damping (N s/m), taken from the parameter
     ``parameter``.
+
+    Parameters
+    ----------
+    name : str
+        What the element is, e.g. ``"primary 1 left lateral spring"``.
+    kind : str
+        ``"spring"`` or ``"damper"``.
+    direction : str
+        The direction it acts in: ``"x"``, ``"y"`` or ``"z"``.
+    body_a : str
+        The first body it joins: ``"car"``, ``"b1"``, ``"b2"`` or a wheelset ``"1"`` to ``"4"``.
+    point_a : tuple of float
+        Its attachment point on ``body_a``, ``(x, y, z)`` in the body's coordinates, m.
+    body_b : str
+        The second body it joins (same names as ``body_a``).
+    point_b : tuple of float
+        Its attachment point on ``body_b``, ``(x, y, z)`` in the body's coordinates, m.
+    parameter : str
+        The vehicle parameter of its coefficient, e.g. ``"K_y"`` (Table 2).
+    coefficient : float
+        Its stiffness, N/m, or damping, N s/m (the value of ``parameter``).
+    series_parameter : str or None, optional
+        The parameter of the damper's series (bush) stiffness when it can be a Maxwell element
+        (``"K_by_series"``, ``"K_bx_series"``); ``None`` (default) otherwise.
     """
 
     name: str
@@ -214,7 +277,26 @@ class SuspensionElement:
     series_parameter: str | None = None
 
     def elongation_gradient(self, bodies: dict[str, Body]) -> np.ndarray:
-        """``g`` such that the element's elongation is ``g . q`` (``bodies``: :func:`vehicle_bodies`)."""
+        """``g`` such that the element's elongation is ``g . q``.
+
+        Parameters
+        ----------
+        bodies : dict of str to Body
+            The model's bodies by name, as :func:`vehicle_bodies` gives them; must contain
+            ``body_a`` and ``body_b``.
+
+        Returns
+        -------
+        numpy.ndarray of shape (17,)
+            The gradient in the order of :data:`DOF_NAMES`: dimensionless (m/m) for the
+            displacements, m/rad for the yaw and roll angles.
+
+        Raises
+        ------
+        ValidationError
+            If ``bodies`` is not a mapping, lacks ``body_a`` or ``body_b``, or a body names an
+            unknown degree of freedom, or the element's point or direction is not valid.
+        """
         if not isinstance(bodies, Mapping):
             raise ValidationError(f"bodies must map body names to Bodies (railcar.dynamics.assembly.vehicle_bodies"
                                   f"(vehicle)), got {shown(bodies)}")
@@ -242,6 +324,23 @@ def suspension_elements(vehicle: VehicleParameters) -> list[SuspensionElement]:
     (``d_5`` when ``d_6`` is not given). The secondary lateral and yaw dampers name their series
     stiffness (``K_by_series``, ``K_bx_series``): :func:`series_dampers` makes Maxwell elements of them
     when it is given.
+
+    Parameters
+    ----------
+    vehicle : VehicleParameters
+        The vehicle: its geometry places the elements, its coefficients are their stiffness (N/m)
+        and damping (N s/m).
+
+    Returns
+    -------
+    list of SuspensionElement
+        The elements, bogie by bogie (front first): primary, secondary lateral and vertical,
+        secondary longitudinal and yaw dampers.
+
+    Raises
+    ------
+    ParameterError
+        If ``vehicle`` is not a :class:`~railcar.vehicle.VehicleParameters`.
     """
     return _elements(check_vehicle(vehicle))
 
@@ -411,6 +510,39 @@ class LateralModel:
 
     ``stiffness_wheel_rail`` holds the creep coupling and the gravitational stiffness F_u
     (forces relative to the track); ``stiffness_gravity`` the paper's gravitational roll terms.
+    With Maxwell elements (``series``) the right-hand side also has ``- G F_series`` (module
+    docstring, :attr:`series_gradients`).
+
+    The matrices are in the order of :data:`DOF_NAMES`, in SI units: rows and columns of the
+    lateral displacements in m and N, of the yaw and roll angles in rad and N m.
+
+    Parameters
+    ----------
+    mass : numpy.ndarray of shape (17, 17)
+        The diagonal mass matrix ``M``: masses, kg, and inertias, kg m^2.
+    stiffness_suspension : numpy.ndarray of shape (17, 17)
+        The suspension stiffness ``K_s`` (symmetric; N/m, N/rad, N m/m, N m/rad).
+    damping_suspension : numpy.ndarray of shape (17, 17)
+        The suspension damping ``C_s`` of the rigidly attached dampers (symmetric; N s/m and the
+        corresponding angular units).
+    stiffness_wheel_rail : numpy.ndarray of shape (17, 17)
+        The creep coupling and gravitational stiffness ``K_wr`` (not symmetric; N/m, N/rad, N m/m).
+    damping_creep_per_speed : numpy.ndarray of shape (17, 17)
+        ``C_v``: the creep damping times the speed (N, N m; divided by the speed in m/s it is a
+        damping in N s/m, N m s/rad).
+    stiffness_gravity : numpy.ndarray of shape (17, 17)
+        The paper's gravitational roll terms ``K_g`` (N m/m, N m/rad).
+    actuator_force_input : numpy.ndarray of shape (17, 4)
+        ``E_u``: the generalised forces of the four actuator forces, one per wheelset
+        (dimensionless: N per N).
+    disturbance_force_input : numpy.ndarray of shape (17, 4)
+        ``E_d``: the generalised forces of the four disturbance forces, at the actuators
+        (dimensionless: N per N).
+    track_input : numpy.ndarray of shape (17, 4)
+        ``E_t``: the generalised forces of the track's lateral alignment under each wheelset
+        (N/m on the lateral rows, N m/m on the yaw rows).
+    series : tuple of SeriesDamper, optional
+        The Maxwell elements, each with one state; ``()`` (default) is the paper's 34-state model.
     """
 
     mass: np.ndarray
@@ -427,7 +559,7 @@ class LateralModel:
 
     @property
     def n_series(self) -> int:
-        """Number of Maxwell-element states."""
+        """Number of Maxwell-element states (dimensionless count; 0 for the paper's model)."""
         return len(self.series)
 
     @property
@@ -438,7 +570,8 @@ class LateralModel:
 
     @property
     def series_gradients(self) -> np.ndarray:
-        """``G`` (17 x n_series): the elongation gradient of each Maxwell element's first damper."""
+        """``G`` (17 x n_series): the elongation gradient of each Maxwell element's first damper
+        (dimensionless for the displacements, m/rad for the angles)."""
         if not self.series:
             return np.zeros((N_DOF, 0))
         return np.column_stack([d.gradient for d in self.series])
@@ -454,11 +587,33 @@ class LateralModel:
         return np.array([d.rate for d in self.series])
 
     def damping(self, speed_m_s: float) -> np.ndarray:
-        """Total damping matrix at ``speed_m_s`` (m/s): suspension plus creep."""
+        """Total damping matrix at ``speed_m_s``: suspension plus creep, ``C_s + C_v / v``.
+
+        Parameters
+        ----------
+        speed_m_s : float
+            The vehicle speed ``v``, m/s; finite and positive.
+
+        Returns
+        -------
+        numpy.ndarray of shape (17, 17)
+            The damping matrix (N s/m, N s/rad, N m s/m, N m s/rad), in the order of :data:`DOF_NAMES`.
+
+        Raises
+        ------
+        SpeedError
+            If ``speed_m_s`` is not a finite positive number.
+        """
         return self.damping_suspension + self.damping_creep_per_speed / as_speed(speed_m_s)
 
     def stiffness(self) -> np.ndarray:
-        """Total stiffness matrix: suspension, wheel-rail and gravity roll terms (not symmetric)."""
+        """Total stiffness matrix: suspension, wheel-rail and gravity roll terms (not symmetric).
+
+        Returns
+        -------
+        numpy.ndarray of shape (17, 17)
+            ``K_s + K_wr + K_g`` (N/m, N/rad, N m/m, N m/rad), in the order of :data:`DOF_NAMES`.
+        """
         return self.stiffness_suspension + self.stiffness_wheel_rail + self.stiffness_gravity
 
 
@@ -521,7 +676,24 @@ def suspension_matrices(vehicle: VehicleParameters) -> tuple[np.ndarray, np.ndar
 
 
 def assemble_lateral_model(vehicle: VehicleParameters) -> LateralModel:
-    """All matrices of the 17-DOF model for one vehicle (see the module docstring)."""
+    """All matrices of the 17-DOF model for one vehicle (see the module docstring).
+
+    Parameters
+    ----------
+    vehicle : VehicleParameters
+        The vehicle (Table 2 of the paper, SI units).
+
+    Returns
+    -------
+    LateralModel
+        The mass, suspension, wheel-rail and gravity matrices, the input matrices and the
+        Maxwell elements of ``vehicle``.
+
+    Raises
+    ------
+    ParameterError
+        If ``vehicle`` is not a :class:`~railcar.vehicle.VehicleParameters`.
+    """
     p = check_vehicle(vehicle)
     stiffness_suspension, damping_suspension = suspension_matrices(p)
     stiffness_wheel_rail = np.zeros((N_DOF, N_DOF))

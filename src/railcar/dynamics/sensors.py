@@ -39,7 +39,23 @@ RELATIVE_SUFFIX = "_rel_track"
 
 @dataclass(frozen=True)
 class SensorLayout:
-    """A named list of measured signals: DOF names, ``_dot`` for velocities."""
+    """A named list of measured signals: DOF names, ``_dot`` for velocities.
+
+    Parameters
+    ----------
+    name : str
+        The layout's name: ``"wheelset"``, ``"bogie"``, ``"wheelset-relative"`` or ``"custom"``.
+    signals : sequence of str
+        The measured signals, distinct: DOF names (:data:`~railcar.dynamics.assembly.DOF_NAMES`; m or
+        rad), each optionally suffixed ``_dot`` (m/s or rad/s), or ``y_<i>_rel_track`` (m); stored as a
+        tuple.
+
+    Raises
+    ------
+    SensorLayoutError
+        If ``name`` is not a string, or ``signals`` is not a non-empty sequence of distinct known
+        signal names.
+    """
 
     name: str
     signals: tuple[str, ...]
@@ -50,7 +66,16 @@ class SensorLayout:
         object.__setattr__(self, "signals", _checked_signals(self.signals))
 
     def output_matrix(self) -> np.ndarray:
-        """The selection matrix C (outputs x 34 states) for the state ``[q; q_dot]``."""
+        """The selection matrix C (outputs x 34 states) for the state ``[q; q_dot]``.
+
+        A relative-to-track signal selects the wheelset's displacement; the track's part is
+        :meth:`track_feedthrough`.
+
+        Returns
+        -------
+        numpy.ndarray of shape (len(signals), 34)
+            One row per signal with a single 1 (dimensionless), in the order of ``signals``.
+        """
         matrix = np.zeros((len(self.signals), 2 * N_DOF))
         for row, signal in enumerate(self.signals):
             if signal.endswith(VELOCITY_SUFFIX):
@@ -62,8 +87,14 @@ class SensorLayout:
         return matrix
 
     def track_feedthrough(self) -> np.ndarray:
-        """``D`` from the track inputs ``y_t1 .. y_t4`` (outputs x 4): ``-1`` where a signal is a
-        wheelset's displacement relative to the track, zero elsewhere."""
+        """``D`` from the track inputs ``y_t1 .. y_t4`` (outputs x 4).
+
+        Returns
+        -------
+        numpy.ndarray of shape (len(signals), 4)
+            ``-1`` (dimensionless, m/m) where a signal is a wheelset's displacement relative to the
+            track, in that wheelset's column; zero elsewhere.
+        """
         matrix = np.zeros((len(self.signals), len(WHEELSETS)))
         for row, signal in enumerate(self.signals):
             if signal.endswith(RELATIVE_SUFFIX):
@@ -101,7 +132,26 @@ def _checked_signals(signals: object) -> tuple[str, ...]:
 
 
 def sensor_layout(layout: str | Sequence[str] | SensorLayout) -> SensorLayout:
-    """Resolve ``'wheelset'``, ``'bogie'``, a comma-separated string or a list of signal names."""
+    """Resolve ``'wheelset'``, ``'bogie'``, a comma-separated string or a list of signal names.
+
+    Parameters
+    ----------
+    layout : str or sequence of str or SensorLayout
+        A named layout (``"wheelset"``, ``"bogie"``, ``"wheelset-relative"``), a comma-separated
+        string of signal names such as ``"y_b1,alpha_b1"``, a sequence of signal names, or a
+        :class:`SensorLayout` (returned as it is).
+
+    Returns
+    -------
+    SensorLayout
+        The named layout, or a ``"custom"`` one of the given signals.
+
+    Raises
+    ------
+    SensorLayoutError
+        If ``layout`` is an unknown name, not a string or sequence, or names an unknown or
+        repeated signal.
+    """
     if isinstance(layout, SensorLayout):
         return layout
     if isinstance(layout, str):

@@ -61,7 +61,20 @@ def passive_spectral_abscissa(vehicle: VehicleParameters, speed_m_s: float) -> f
 
 @dataclass(frozen=True)
 class StabilityPoint:
-    """The eigenvalues of the passive plant at one speed, and how close to the axis rounding reaches."""
+    """The eigenvalues of the passive plant at one speed, and how close to the axis rounding reaches.
+
+    Parameters
+    ----------
+    speed_m_s : float
+        The speed, m/s.
+    eigenvalues : numpy.ndarray
+        The eigenvalues of the passive plant's A at that speed, complex, 1/s.
+    least_stable : Mode
+        Its mode of largest real part (:func:`~railcar.dynamics.least_stable_mode`).
+    tolerance : float
+        How far from the imaginary axis rounding can place an eigenvalue, 1/s
+        (:func:`railcar.lti.marginal_tolerance` of A): a real part within it is ``marginal``.
+    """
 
     speed_m_s: float
     eigenvalues: np.ndarray
@@ -80,6 +93,7 @@ class StabilityPoint:
 
     @property
     def unstable(self) -> bool:
+        """True when the spectral abscissa (1/s) exceeds the rounding tolerance (:attr:`state` ``unstable``)."""
         return self.state == "unstable"
 
 
@@ -92,6 +106,25 @@ class CriticalSpeed:
     (``unstable_at_start``). When the vehicle is already unstable at the start of the requested
     range, the search continues below it (down to :data:`SEARCH_FLOOR_M_S`) and
     ``below_range`` says so. ``searched_from_m_s`` is where the search started.
+
+    Parameters
+    ----------
+    speed_m_s : float or None
+        The critical speed, m/s: where the spectral abscissa crosses zero (Brent's method), or
+        ``None`` when no crossing was found.
+    frequency_hz : float or None
+        The frequency of the least stable mode at the critical speed (the hunting frequency), Hz;
+        ``None`` without a crossing.
+    mode : Mode or None
+        The least stable mode at the critical speed; ``None`` without a crossing.
+    searched_from_m_s : float
+        The lowest speed searched, m/s.
+    searched_to_m_s : float
+        The highest speed searched, m/s.
+    unstable_at_start : bool, optional
+        True when the vehicle is unstable down to ``searched_from_m_s``; default False.
+    below_range : bool, optional
+        True when the critical speed lies below the start of the requested range; default False.
     """
 
     speed_m_s: float | None
@@ -112,7 +145,28 @@ def grid_count(start: float, stop: float, step: float) -> float:
 
 
 def speed_grid(from_m_s: float, to_m_s: float, step_m_s: float) -> np.ndarray:
-    """An even speed grid from ``from_m_s`` to ``to_m_s`` inclusive (validated)."""
+    """An even speed grid from ``from_m_s`` to ``to_m_s`` inclusive (validated).
+
+    Parameters
+    ----------
+    from_m_s : float
+        The first speed, m/s; finite and positive.
+    to_m_s : float
+        The last speed, m/s; finite, positive and not below ``from_m_s``.
+    step_m_s : float
+        The step, m/s; finite and positive.
+
+    Returns
+    -------
+    numpy.ndarray of shape (n,)
+        ``from_m_s, from_m_s + step_m_s, ...``, m/s, ending with ``to_m_s`` (appended when it is
+        not on the step, so the last interval can be shorter).
+
+    Raises
+    ------
+    SpeedError
+        If a speed or the step is not finite and positive, or ``to_m_s < from_m_s``.
+    """
     start, stop = as_speed(from_m_s), as_speed(to_m_s)
     step = as_positive("speed step", step_m_s, "m/s", SpeedError)
     if stop < start:
@@ -132,8 +186,36 @@ def stability_point(vehicle: VehicleParameters, speed_m_s: float) -> StabilityPo
 
 def stability_sweep(vehicle: VehicleParameters, speeds_m_s: np.ndarray,
                     progress: Callable[[int], object] | None = None) -> list[StabilityPoint]:
-    """Eigenvalues and the least stable mode of the passive plant at each speed; ``progress(1)`` is
-    called after each speed."""
+    """Eigenvalues and the least stable mode of the passive plant at each speed.
+
+    Parameters
+    ----------
+    vehicle : VehicleParameters
+        The vehicle (passive: no controller, the paper's ideal actuator, default sensors).
+    speeds_m_s : numpy.ndarray of shape (n,)
+        The speeds, m/s; a non-empty sequence of finite positive numbers (e.g. :func:`speed_grid`).
+    progress : callable or None, optional
+        Called as ``progress(1)`` after each speed; ``None`` (default): no report.
+
+    Returns
+    -------
+    list of StabilityPoint
+        One point per speed, in the order of ``speeds_m_s``.
+
+    Raises
+    ------
+    ParameterError
+        If ``vehicle`` is not a :class:`~railcar.vehicle.VehicleParameters`.
+    ValidationError
+        If ``progress`` is neither callable nor ``None``.
+    SpeedError
+        If ``speeds_m_s`` is not a non-empty one-dimensional array of finite positive speeds.
+
+    Warns
+    -----
+    PlausibilityWarning
+        Once for each end of the range outside :data:`~railcar.dynamics.plant.PLAUSIBLE_SPEED_M_S`.
+    """
     check_vehicle(vehicle)
     _check_progress(progress)
     speeds = as_array("speeds", speeds_m_s, SpeedError)
@@ -202,6 +284,42 @@ def critical_speed(vehicle: VehicleParameters, from_m_s: float = DEFAULT_FROM_M_
     instability); Brent's method then finds the crossing. If the vehicle is already unstable at
     ``from_m_s``, the search goes on below it on a grid of the same step from
     :data:`SEARCH_FLOOR_M_S`; if it is unstable there too, the result says ``unstable_at_start``.
+
+    Parameters
+    ----------
+    vehicle : VehicleParameters
+        The vehicle (passive).
+    from_m_s : float, optional
+        The first speed of the grid, m/s; default :data:`DEFAULT_FROM_M_S` (50 km/h).
+    to_m_s : float, optional
+        The last speed of the grid, m/s; default :data:`DEFAULT_TO_M_S` (500 km/h).
+    step_m_s : float, optional
+        The grid step, m/s; default :data:`DEFAULT_STEP_M_S` (5 km/h). It only brackets the
+        crossing: the accuracy does not depend on it.
+    points : list of StabilityPoint or None, optional
+        A sweep already made (:func:`stability_sweep`, increasing speeds) to search instead of the
+        grid; ``from_m_s``, ``to_m_s`` and ``step_m_s`` are then not used (except the step of
+        ``points`` for a search below their range). ``None`` (default): sweep the grid.
+
+    Returns
+    -------
+    CriticalSpeed
+        The critical speed (m/s) with its mode and frequency (Hz), or ``None`` fields when there is
+        no crossing, and the range searched.
+
+    Raises
+    ------
+    ParameterError
+        If ``vehicle`` is not a :class:`~railcar.vehicle.VehicleParameters`.
+    SpeedError
+        If the grid's speeds or step are not finite and positive, or the range is empty.
+    ValidationError
+        If ``points`` is not a non-empty list of :class:`StabilityPoint`.
+
+    Warns
+    -----
+    PlausibilityWarning
+        If an end of the grid is outside :data:`~railcar.dynamics.plant.PLAUSIBLE_SPEED_M_S`.
     """
     check_vehicle(vehicle)
     if points is None:
@@ -225,7 +343,17 @@ def critical_speed(vehicle: VehicleParameters, from_m_s: float = DEFAULT_FROM_M_
 
 @dataclass(frozen=True)
 class StabilityAnalysis:
-    """A stability sweep and the critical speed found on it (``railcar stability``)."""
+    """A stability sweep and the critical speed found on it (``railcar stability``).
+
+    Parameters
+    ----------
+    vehicle : VehicleParameters
+        The vehicle swept.
+    points : list of StabilityPoint
+        Its eigenvalues at each speed of the grid (:func:`stability_sweep`).
+    critical : CriticalSpeed
+        The critical speed found on ``points`` (:func:`critical_speed`).
+    """
 
     vehicle: VehicleParameters = field(repr=False)
     points: list[StabilityPoint] = field(repr=False)
@@ -255,7 +383,40 @@ class StabilityAnalysis:
 def analyse_stability(vehicle: VehicleParameters, from_m_s: float = DEFAULT_FROM_M_S,
                       to_m_s: float = DEFAULT_TO_M_S, step_m_s: float = DEFAULT_STEP_M_S,
                       progress: Callable[[int], object] | None = None) -> StabilityAnalysis:
-    """The passive vehicle's eigenvalues on a speed grid (m/s) and its critical speed."""
+    """The passive vehicle's eigenvalues on a speed grid (m/s) and its critical speed.
+
+    Parameters
+    ----------
+    vehicle : VehicleParameters
+        The vehicle (passive).
+    from_m_s : float, optional
+        The first speed of the grid, m/s; default :data:`DEFAULT_FROM_M_S` (50 km/h).
+    to_m_s : float, optional
+        The last speed of the grid, m/s; default :data:`DEFAULT_TO_M_S` (500 km/h).
+    step_m_s : float, optional
+        The grid step, m/s; default :data:`DEFAULT_STEP_M_S` (5 km/h).
+    progress : callable or None, optional
+        Called as ``progress(1)`` after each speed of the grid; ``None`` (default): no report.
+
+    Returns
+    -------
+    StabilityAnalysis
+        The sweep on the grid and the critical speed found on it (:func:`critical_speed`).
+
+    Raises
+    ------
+    ParameterError
+        If ``vehicle`` is not a :class:`~railcar.vehicle.VehicleParameters`.
+    ValidationError
+        If ``progress`` is neither callable nor ``None``.
+    SpeedError
+        If the grid's speeds or step are not finite and positive, or the range is empty.
+
+    Warns
+    -----
+    PlausibilityWarning
+        If an end of the grid is outside :data:`~railcar.dynamics.plant.PLAUSIBLE_SPEED_M_S`.
+    """
     check_vehicle(vehicle)
     _check_progress(progress)
     points = stability_sweep(vehicle, speed_grid(from_m_s, to_m_s, step_m_s), progress)

@@ -27,12 +27,34 @@ CAR_SIGNALS = {
 
 
 def peak(signal: np.ndarray) -> float:
-    """Largest absolute value."""
+    """Largest absolute value.
+
+    Parameters
+    ----------
+    signal : numpy.ndarray
+        The samples, in any unit (non-empty).
+
+    Returns
+    -------
+    float
+        ``max |signal|``, in the unit of ``signal``.
+    """
     return float(np.max(np.abs(signal)))
 
 
 def rms(signal: np.ndarray) -> float:
-    """Root mean square over the whole record."""
+    """Root mean square over the whole record.
+
+    Parameters
+    ----------
+    signal : numpy.ndarray
+        The samples, in any unit (equally spaced: each sample weighs the same).
+
+    Returns
+    -------
+    float
+        ``sqrt(mean(signal^2))``, in the unit of ``signal``.
+    """
     return float(np.sqrt(np.mean(np.square(signal))))
 
 
@@ -52,7 +74,21 @@ def sliding_mean(values: np.ndarray, samples: int) -> np.ndarray:
 
 
 def correlation(a: np.ndarray, b: np.ndarray) -> float | None:
-    """Pearson correlation coefficient, ``None`` when either signal is constant."""
+    """Pearson correlation coefficient, ``None`` when either signal is constant.
+
+    Parameters
+    ----------
+    a : numpy.ndarray of shape (n,)
+        The first signal, in any unit.
+    b : numpy.ndarray of shape (n,)
+        The second signal, on the same samples, in any unit.
+
+    Returns
+    -------
+    float or None
+        The correlation coefficient, dimensionless, in ``[-1, 1]``; ``None`` when either signal is
+        constant.
+    """
     a, b = a - a.mean(), b - b.mean()
     denominator = np.sqrt(np.sum(a * a) * np.sum(b * b))
     return float(np.sum(a * b) / denominator) if denominator > 0 else None
@@ -60,7 +96,16 @@ def correlation(a: np.ndarray, b: np.ndarray) -> float | None:
 
 @dataclass(frozen=True)
 class RunMetrics:
-    """Metrics of one run; ``as_dict`` gives the flat JSON form used in ``summary.json``."""
+    """Metrics of one run; ``as_dict`` gives the flat JSON form used in ``summary.json``.
+
+    ``metrics[key]`` reads one metric.
+
+    Parameters
+    ----------
+    values : dict of str to object
+        The metrics by name, each name ending with its SI unit (``_m``, ``_m_s2``, ``_rad_s2``,
+        ``_n``, ``_w``); the correlations are dimensionless floats or ``None``.
+    """
 
     values: dict[str, Any]
 
@@ -68,13 +113,39 @@ class RunMetrics:
         return self.values[key]
 
     def as_dict(self) -> dict[str, Any]:
+        """The metrics as a plain dict (a copy of :attr:`values`).
+
+        Returns
+        -------
+        dict of str to object
+            Metric name (with its unit) to value.
+        """
         return dict(self.values)
 
 
 def run_metrics(result: SimulationResult) -> RunMetrics:
     """Peak and rms of wheelset displacement (absolute and relative to the track), car body
     accelerations, control force, actuator power ``u_i y_i_dot`` and the correlation of ``u_i``
-    with ``-d_i`` (``None`` when the force is constant, as for the passive vehicle)."""
+    with ``-d_i`` (``None`` when the force is constant, as for the passive vehicle).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A simulated run (:class:`~railcar.lti.SimulationResult`) with the plant's performance outputs
+        (``y_i``, ``y_i_rel_track``, ``y_i_dot``, the car body accelerations), the control forces
+        ``u_i`` and the disturbance inputs ``d_i``.
+
+    Returns
+    -------
+    RunMetrics
+        The metrics, each named with its unit: displacements m, accelerations m/s^2 or rad/s^2,
+        forces N, powers W, correlations dimensionless.
+
+    Raises
+    ------
+    SimulationError
+        If ``result`` lacks one of those signals.
+    """
     values: dict[str, Any] = {}
     y1 = result.signal("y_1")
     values["front_wheelset_peak_displacement_m"] = peak(y1)
@@ -100,7 +171,21 @@ def run_metrics(result: SimulationResult) -> RunMetrics:
 
 
 def ratios(controlled: RunMetrics, reference: RunMetrics) -> dict[str, float]:
-    """Closed-loop to open-loop ratios of every metric both runs have (and that is non-zero)."""
+    """Closed-loop to open-loop ratios of every metric both runs have (and that is non-zero).
+
+    Parameters
+    ----------
+    controlled : RunMetrics
+        The metrics of the controlled run.
+    reference : RunMetrics
+        The metrics of the reference (passive) run.
+
+    Returns
+    -------
+    dict of str to float
+        ``controlled[key] / reference[key]``, dimensionless, for every key whose values are floats in
+        both and non-zero in ``reference`` (the ``None`` correlations are left out).
+    """
     out = {}
     for key, value in controlled.values.items():
         base = reference.values.get(key)

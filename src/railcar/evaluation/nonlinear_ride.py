@@ -136,7 +136,73 @@ class NonlinearRide:
     ``run_time_s``: the wall-clock time of the simulation and of the signals the figures are formed
     from (the wheel-rail forces and floor accelerations at each sample); ``simulation_time_s`` the
     simulation's alone; ``rhs_evaluations`` its evaluations of the car's rates. ``run``: the
-    simulation, when asked for (``keep_run``)."""
+    simulation, when asked for (``keep_run``).
+
+    Parameters
+    ----------
+    controller : str
+        The controller's name (``"passive"`` for the passive car).
+    speed_m_s : float
+        The speed, m/s.
+    duration_s : float
+        The ride's duration, s.
+    time_step_s : float
+        The step of the samples the figures are formed on, s (the passive output step or the
+        implementation's sample period).
+    settling_s : float
+        The start dropped before the figures, s.
+    car_lateral_acc_rms_m_s2 : float
+        The worst floor point's rms lateral acceleration, m/s^2.
+    car_lateral_acc_weighted_rms_m_s2 : float
+        The worst floor point's Wd-weighted rms lateral acceleration, m/s^2.
+    wz_lateral : float
+        The worst floor point's Sperling ride index ``Wz``, dimensionless.
+    n_mv : float or None
+        The worst floor point's lateral EN 12299 mean comfort, dimensionless; ``None`` when less
+        than a 5 s window is left.
+    wheelset_track_relative_rms_m : float
+        The worst wheelset's rms displacement relative to the track, m.
+    wheelset_track_relative_max_m : float
+        The largest magnitude of any wheelset's displacement relative to the track, m.
+    flange_clearance_m : float
+        The clearance of ``flange_contact_fraction``, m.
+    flange_contact_fraction : float
+        The worst wheelset's share of samples beyond ``flange_clearance_m``, dimensionless.
+    wheel_flange_contact_fraction : float
+        The share of samples at which any wheel is in flange contact by the contact law,
+        dimensionless.
+    wheel_flange_contact_rule : str
+        The rule of ``wheel_flange_contact_fraction``, in words.
+    max_y_over_q : float
+        The largest ``|Y| / Q`` of any wheel, dimensionless.
+    wheel_load_n : float
+        ``Q``, the static wheel load, N.
+    wheel_load_kind : str
+        What ``Q`` is, in words (the static load).
+    nadal_limit : float
+        Nadal's limit of ``Y / Q``, dimensionless (:func:`~railcar.evaluation.nonlinear_ride.nadal_limit`).
+    nadal_flange_angle_deg : float
+        The flange angle of ``nadal_limit``, degrees.
+    nadal_friction : float
+        The flange friction coefficient of ``nadal_limit``, dimensionless.
+    min_creep_saturation : float
+        The smallest creep saturation factor, dimensionless (1: Kalker's linear force).
+    control_force_rms_n : float
+        The worst actuator's rms applied force, N (0 for the passive car).
+    force_limit_fraction : float or None
+        The share of samples at which a commanded force reached the limit, dimensionless; ``None``
+        for the passive car or without a limit.
+    sampled_stable : bool or None
+        Whether the linear sampled loop is stable; ``None`` for the passive car.
+    run_time_s : float
+        The wall-clock time of the simulation and of the signals the figures are formed from, s.
+    simulation_time_s : float
+        The wall-clock time of the simulation alone, s.
+    rhs_evaluations : int
+        The simulation's evaluations of the car's rates (dimensionless count).
+    run : NonlinearRun or None, optional
+        The simulation with ``keep_run``; ``None`` (default) otherwise (not compared).
+    """
 
     controller: str
     speed_m_s: float
@@ -185,7 +251,20 @@ class NonlinearRide:
 
 @dataclass(frozen=True)
 class NonlinearRideFailure:
-    """A nonlinear ride that failed or left the track: why (``error``), and how long it ran."""
+    """A nonlinear ride that failed or left the track: why (``error``), and how long it ran.
+
+    Parameters
+    ----------
+    controller : str
+        The controller's name (``"passive"`` for the passive car).
+    speed_m_s : float
+        The speed, m/s.
+    error : str
+        Why the ride failed: the integrator's or the simulation's message, or where a wheelset left
+        the track.
+    run_time_s : float
+        The wall-clock time until it failed, s.
+    """
 
     controller: str
     speed_m_s: float
@@ -194,6 +273,7 @@ class NonlinearRideFailure:
 
     @property
     def ok(self) -> bool:
+        """False: the ride did not run to the end (a :class:`NonlinearRide` is ``True``)."""
         return False
 
     def to_dict(self) -> dict[str, Any]:
@@ -270,7 +350,9 @@ def nonlinear_ride(controller: Controller | None, vehicle: VehicleParameters, sp
                    duration_s: float = DEFAULT_DURATION_S, flange_clearance_m: float = DEFAULT_FLANGE_CLEARANCE_M,
                    *, nadal_flange_angle_deg: float = NADAL_FLANGE_ANGLE_DEG, nadal_friction: float = NADAL_FRICTION,
                    rtol: float = DEFAULT_RTOL, keep_run: bool = False) -> NonlinearRide | NonlinearRideFailure:
-    """``controller`` (``None`` or a :class:`~railcar.controllers.PassiveController`: the passive car)
+    """``controller`` ridden on the nonlinear car of ``vehicle`` on ``track`` through ``hardware``.
+
+    ``controller`` (``None`` or a :class:`~railcar.controllers.PassiveController`: the passive car)
     ridden on the nonlinear car of ``vehicle`` at ``speed_m_s`` (m/s) on ``track`` for ``duration_s``
     through ``hardware`` (module docstring). The controller runs as ``hardware.implementation`` says, on
     ``hardware.actuator``; it reads the sensors of the plant it was designed for. ``rtol``: the
@@ -278,10 +360,59 @@ def nonlinear_ride(controller: Controller | None, vehicle: VehicleParameters, sp
     :data:`~railcar.evaluation.nonlinear.ABSOLUTE_TOLERANCES`); ``keep_run``: keep the simulation in the
     result (:attr:`NonlinearRide.run`, some megabytes).
 
-    Returns a :class:`NonlinearRide`, or a :class:`NonlinearRideFailure` for a run that failed or left
-    the track. Raises :class:`~railcar.errors.ParameterError` (vehicle),
-    :class:`~railcar.errors.SpeedError` (speed) or :class:`~railcar.errors.SimulationError` (any other
-    argument) naming the value."""
+    Parameters
+    ----------
+    controller : Controller or None
+        The controller (:class:`~railcar.controllers.Controller`); ``None`` or a ``PassiveController``:
+        the passive car.
+    vehicle : VehicleParameters
+        The vehicle, with its contact parameters.
+    speed_m_s : float
+        The speed, m/s; finite and positive.
+    track : TrackAlignment
+        The track (:class:`~railcar.excitation.track.TrackIrregularity`,
+        :class:`~railcar.excitation.track.MeasuredTrack` or anything with their ``wheelset_signals``).
+    hardware : Hardware, optional
+        The actuators and the digital implementation of a controller; default :data:`DEFAULT_HARDWARE`
+        (not used by the passive car).
+    duration_s : float, optional
+        The ride's duration, s, at least three steps; default :data:`DEFAULT_DURATION_S` (20 s).
+    flange_clearance_m : float, optional
+        The clearance of the linear ride's flange contact figure, m, positive; default
+        :data:`~railcar.evaluation.ride.DEFAULT_FLANGE_CLEARANCE_M`.
+    nadal_flange_angle_deg : float, optional
+        Keyword only. The flange angle of Nadal's limit, degrees, strictly between 0 and 90; default
+        :data:`NADAL_FLANGE_ANGLE_DEG` (70).
+    nadal_friction : float, optional
+        Keyword only. The flange friction coefficient of Nadal's limit, dimensionless, 0 or more;
+        default :data:`NADAL_FRICTION` (0.36).
+    rtol : float, optional
+        Keyword only. The integrators' relative tolerance, dimensionless, positive; default
+        :data:`~railcar.evaluation.nonlinear.DEFAULT_RTOL` (1e-6).
+    keep_run : bool, optional
+        Keyword only. Whether to keep the simulation in the result; default False.
+
+    Returns
+    -------
+    NonlinearRide or NonlinearRideFailure
+        The ride's figures (SI units), or a :class:`NonlinearRideFailure` for a run that failed or
+        left the track.
+
+    Raises
+    ------
+    ParameterError
+        If ``vehicle`` is not a :class:`~railcar.vehicle.VehicleParameters`.
+    SpeedError
+        If ``speed_m_s`` is not a finite positive number.
+    SimulationError
+        If any other argument cannot be used: ``track`` without ``wheelset_signals`` or giving other
+        than one finite row of four alignments a sample, ``hardware`` not a :class:`Hardware`, a
+        duration, clearance, Nadal angle or friction or ``rtol`` out of range, ``controller`` not a
+        controller or not designed for a railcar plant.
+    DigitalImplementationError
+        If the controller cannot be sampled as ``hardware.implementation`` says (checked by
+        :func:`~railcar.controllers.sampled_loop` before the run).
+    """
     vehicle = check_vehicle(vehicle)
     speed = as_speed(speed_m_s)
     if not isinstance(track, TrackAlignment):

@@ -50,7 +50,22 @@ SHOOTING_RTOL = 1e-8
 
 @dataclass(frozen=True)
 class PeriodicOrbit:
-    """One periodic orbit: its section state, period, speed, Floquet multipliers and amplitude."""
+    """One periodic orbit: its section state, period, speed, Floquet multipliers and amplitude.
+
+    Parameters
+    ----------
+    state : numpy.ndarray of shape (n_states,)
+        The loop's state where the orbit crosses the section ``y_1 = 0`` (SI units: m, rad, m/s,
+        rad/s; actuator forces N).
+    period_s : float
+        The period, s.
+    speed_m_s : float
+        The speed, m/s.
+    multipliers : numpy.ndarray of shape (n_states,)
+        The Floquet multipliers, the eigenvalues of the monodromy matrix, complex, dimensionless.
+    amplitude_m : float
+        The largest lateral displacement of any wheelset over the orbit, m.
+    """
 
     state: np.ndarray = field(repr=False)
     period_s: float
@@ -60,6 +75,7 @@ class PeriodicOrbit:
 
     @property
     def frequency_hz(self) -> float:
+        """The orbit's frequency ``1 / period_s``, Hz."""
         return 1.0 / self.period_s
 
     @property
@@ -71,6 +87,8 @@ class PeriodicOrbit:
 
     @property
     def largest_multiplier(self) -> float:
+        """The largest modulus of the multipliers but the trivial one (nearest 1), dimensionless: below
+        1 the orbit is stable."""
         trivial = np.argmin(np.abs(self.multipliers - 1.0))
         return float(np.max(np.delete(np.abs(self.multipliers), trivial)))
 
@@ -176,9 +194,31 @@ def _orbit(loop: NonlinearLoop, unknowns: np.ndarray, monodromy: np.ndarray, dis
 
 
 def shoot_orbit(loop: NonlinearLoop, state: np.ndarray, period_s: float) -> PeriodicOrbit:
-    """The periodic orbit of ``loop`` (at its constant speed) near ``state`` and ``period_s``, corrected by
-    Newton with the speed fixed; ``state`` should lie on or near the section ``y_1 = 0``
-    (:func:`railcar.studies.hunting.section_state` finds such a state on a simulated cycle)."""
+    """The periodic orbit of ``loop`` (at its constant speed) near ``state`` and ``period_s``.
+
+    Corrected by Newton with the speed fixed; ``state`` should lie on or near the section ``y_1 = 0``
+    (:func:`railcar.studies.hunting.section_state` finds such a state on a simulated cycle).
+
+    Parameters
+    ----------
+    loop : NonlinearLoop
+        The loop, at a constant speed (its speed at ``t = 0`` is used).
+    state : numpy.ndarray of shape (n_states,)
+        The guess of the loop's state on the section (SI units).
+    period_s : float
+        The guess of the period, s.
+
+    Returns
+    -------
+    PeriodicOrbit
+        The corrected orbit with its Floquet multipliers.
+
+    Raises
+    ------
+    AnalysisError
+        If the shooting integration fails, Newton diverges (a non-finite state or a period not
+        positive) or does not converge in :data:`NEWTON_ITERATIONS` iterations.
+    """
     speed = float(loop.speed(0.0))
     z0 = np.asarray(state, dtype=float).copy()
     unknowns = np.concatenate([z0, [period_s, speed]])
@@ -208,10 +248,47 @@ def continue_orbits(loop: NonlinearLoop, orbit: PeriodicOrbit, speed_range_m_s: 
                     step: float = 0.05, max_orbits: int = 60, min_amplitude_m: float = 2e-4,
                     direction: float = -1.0, progress: Callable[[int], object] | None = None
                     ) -> tuple[list[PeriodicOrbit], str]:
-    """Follow the branch of ``orbit`` by pseudo-arclength continuation (scaled step ``step``, adapted),
-    first towards decreasing speed when ``direction`` is -1, until the speed leaves
+    """Follow the branch of ``orbit`` by pseudo-arclength continuation (scaled step ``step``, adapted).
+
+    First towards decreasing speed when ``direction`` is -1, until the speed leaves
     ``speed_range_m_s``, the amplitude falls below ``min_amplitude_m`` (the branch ends at a Hopf
-    point there) or ``max_orbits`` orbits (the speed is an unknown: ``loop``'s own is not used)."""
+    point there) or ``max_orbits`` orbits (the speed is an unknown: ``loop``'s own is not used).
+    A step that fails is halved down to a 64th of ``step``, then leaps two steps once; the step
+    grows after easy corrections up to :data:`MAX_STEP_GROWTH` times ``step``.
+
+    Parameters
+    ----------
+    loop : NonlinearLoop
+        The loop (its speed is replaced by the continuation's).
+    orbit : PeriodicOrbit
+        The orbit the branch starts from (:func:`shoot_orbit`).
+    speed_range_m_s : tuple of float
+        ``(low, high)``, m/s: the continuation ends at the first orbit outside it.
+    step : float, optional
+        The arclength step in the scaled unknowns (:data:`SCALES`), dimensionless; default 0.05.
+    max_orbits : int, optional
+        The most orbits on the branch, the first included; default 60.
+    min_amplitude_m : float, optional
+        The amplitude below which the branch is taken to end at a Hopf point, m; default 2e-4.
+    direction : float, optional
+        Its sign chooses the first direction: negative (default -1) towards decreasing speed,
+        positive towards increasing speed.
+    progress : callable or None, optional
+        Called as ``progress(1)`` after each orbit found; ``None`` (default): no report.
+
+    Returns
+    -------
+    orbits : list of PeriodicOrbit
+        The orbits of the branch, ``orbit`` first.
+    reason : str
+        Why the continuation ended: ``"orbits"`` (``max_orbits`` reached), ``"hopf"``,
+        ``"speed range"`` or ``"no convergence"``.
+
+    Raises
+    ------
+    AnalysisError
+        If the shooting integration fails at ``orbit`` itself.
+    """
     n = loop.n_states
     scale = _scales(loop)
     unknowns = np.concatenate([orbit.state, [orbit.period_s, orbit.speed_m_s]])

@@ -137,7 +137,48 @@ class RideFigures:
 
 @dataclass(frozen=True)
 class RideResponse:
-    """The PSDs and rms values of one loop on one track (SI units; see the module docstring)."""
+    """The PSDs and rms values of one loop on one track (SI units; see the module docstring).
+
+    For an unstable loop (``stable`` False) every rms value, probability and comfort figure is
+    ``nan``.
+
+    Parameters
+    ----------
+    controller : str
+        The loop's name (the controller's, or ``"passive"``).
+    speed_m_s : float
+        The speed, m/s.
+    stable : bool
+        Whether the closed loop is stable.
+    frequencies_rad_s : numpy.ndarray of shape (n,)
+        The frequency grid, rad/s.
+    track_psd : numpy.ndarray of shape (n,)
+        The temporal PSD of the alignment under one wheelset on that grid, m^2/(rad/s).
+    output_psd : dict of str to numpy.ndarray
+        The one-sided PSD of each performance output and control input on the grid, by name, in
+        (its unit, :data:`~railcar.dynamics.plant.SIGNAL_UNITS`)^2/(rad/s).
+    floor_rms_m_s2 : dict of str to float
+        The rms lateral acceleration at each floor point
+        (:data:`~railcar.dynamics.plant.FLOOR_ACCELERATIONS`), m/s^2.
+    floor_wd_rms_m_s2 : dict of str to float
+        The Wd-weighted rms lateral acceleration at each floor point, m/s^2.
+    floor_sperling_rms_m_s2 : dict of str to float
+        The Sperling-weighted rms lateral acceleration at each floor point, m/s^2.
+    floor_wz : dict of str to float
+        Sperling's ``Wz`` at each floor point, dimensionless.
+    floor_n_mv : dict of str to float
+        The lateral part of EN 12299's ``N_MV`` at each floor point, dimensionless.
+    relative_rms_m : dict of str to float
+        The rms displacement of each wheelset relative to the track (``y_<i>_rel_track``), m.
+    flange_probability : dict of str to float
+        The probability that each wheelset's relative displacement exceeds ``flange_clearance_m``,
+        dimensionless.
+    control_force_rms_n : dict of str to float
+        The rms control force of each actuator (the applied force with actuators, the command
+        without), N; empty for the passive car.
+    flange_clearance_m : float
+        The flange clearance of ``flange_probability``, m.
+    """
 
     controller: str
     speed_m_s: float
@@ -167,7 +208,15 @@ class RideResponse:
             control_force_rms_n=max(self.control_force_rms_n.values()) if self.control_force_rms_n else 0.0)
 
     def summary(self) -> dict[str, Any]:
-        """:attr:`figures` by name, as ``railcar ride --json`` prints them."""
+        """:attr:`figures` by name, as ``railcar ride --json`` prints them.
+
+        Returns
+        -------
+        dict of str to object
+            The fields of :class:`RideFigures` (``stable``, ``wz_lateral``, ``n_mv``, the worst floor
+            point's rms and Wd-weighted rms in m/s^2, the worst wheelset's relative rms in m and
+            flange contact probability, the largest rms control force in N).
+        """
         return self.figures.to_dict()
 
     def to_dict(self) -> dict[str, Any]:
@@ -192,7 +241,27 @@ def _force_names(plant: RailcarPlant) -> Sequence[str]:
 class TrackLoop:
     """The frequency responses one ride needs, computed once: the plant's (``G_yu``, ``g_yt``,
     ``G_zu``, ``g_zt``, the track terms already summed over the delayed wheelsets) and the
-    controller's ``K(j w)``; :meth:`responses` closes the loop for any output gain g (``u = g K y``)."""
+    controller's ``K(j w)``; :meth:`responses` closes the loop for any output gain g (``u = g K y``).
+
+    :func:`track_loop` makes one. ``p`` is the number of measured outputs, ``n_z`` of performance
+    outputs; the track terms are per metre of the alignment at wheelset 1.
+
+    Parameters
+    ----------
+    frequencies_rad_s : numpy.ndarray of shape (n,)
+        The frequency grid, rad/s.
+    K : numpy.ndarray of shape (n, 4, p) or None
+        The controller's complex response at each frequency (N per unit of the measured signals);
+        ``None`` for the passive car.
+    G_yu : numpy.ndarray of shape (n, p, 4)
+        The plant's response from the control inputs to the measured outputs (their units per N).
+    g_yt : numpy.ndarray of shape (n, p)
+        From the track to the measured outputs (their units per m).
+    G_zu : numpy.ndarray of shape (n, n_z, 4)
+        From the control inputs to the performance outputs (their units per N).
+    g_zt : numpy.ndarray of shape (n, n_z)
+        From the track to the performance outputs (their units per m).
+    """
 
     frequencies_rad_s: np.ndarray
     K: np.ndarray | None
@@ -202,7 +271,22 @@ class TrackLoop:
     g_zt: np.ndarray
 
     def responses(self, gain: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
-        """``(z, u)`` per unit of the track at wheelset 1, ``(frequencies, outputs)``."""
+        """``(z, u)`` per unit of the track at wheelset 1, ``(frequencies, outputs)``.
+
+        ``u = (I - g K G_yu)^-1 g K g_yt`` and ``z = g_zt + G_zu u`` at each frequency.
+
+        Parameters
+        ----------
+        gain : float, optional
+            The gain ``g`` on the controller, dimensionless; default 1.
+
+        Returns
+        -------
+        z : numpy.ndarray of shape (n, n_z)
+            The performance outputs, complex, per m of track (their units per m).
+        u : numpy.ndarray of shape (n, 4)
+            The control inputs, complex, N per m of track; zeros for the passive car.
+        """
         if self.K is None:
             return self.g_zt, np.zeros((len(self.frequencies_rad_s), self.G_zu.shape[2]), dtype=complex)
         K = gain * self.K
@@ -212,7 +296,25 @@ class TrackLoop:
 
 
 def track_loop(controller: Controller | None, plant: RailcarPlant, frequencies_rad_s: np.ndarray) -> TrackLoop:
-    """The :class:`TrackLoop` of ``controller`` (``None``: the passive car) on ``plant``."""
+    """The :class:`TrackLoop` of ``controller`` (``None``: the passive car) on ``plant``.
+
+    The track enters under each wheelset delayed by :func:`~railcar.dynamics.wheelset_delays` at the
+    plant's speed, exactly (``e^(-j w tau)``).
+
+    Parameters
+    ----------
+    controller : Controller or None
+        The controller (its ``frequency_response``); ``None``: the passive car.
+    plant : RailcarPlant
+        The plant (its measured and performance outputs, control and track inputs).
+    frequencies_rad_s : numpy.ndarray of shape (n,)
+        The frequency grid, rad/s (:func:`ride_frequencies`).
+
+    Returns
+    -------
+    TrackLoop
+        The plant's and the controller's responses on the grid.
+    """
     delays = np.array(list(wheelset_delays(plant.vehicle, plant.speed_m_s).values()))
     G_yu, g_yt, G_zu, g_zt = _plant_responses(plant, frequencies_rad_s, delays)
     K = None if controller is None else np.array([controller.frequency_response(1j * w) for w in frequencies_rad_s])
@@ -239,7 +341,44 @@ def ride_response(controller: Controller | None, plant: RailcarPlant, spectrum: 
     ``plant`` driven by ``spectrum`` over the band (module docstring); ``loop`` is a precomputed
     :func:`track_loop` on the same grid. The loop's stability is that of
     ``controller.closed_loop(plant)`` (with the gain); an unstable loop has no stationary ride
-    (``stable`` False, every value ``nan``)."""
+    (``stable`` False, every value ``nan``).
+
+    Parameters
+    ----------
+    controller : Controller or None
+        The controller; ``None``: the passive car.
+    plant : RailcarPlant
+        The plant at its speed (with its actuators, if any).
+    spectrum : TrackSpectrum
+        The spatial PSD of the lateral alignment, m^2/(rad/m) of rad/m
+        (:class:`~railcar.excitation.track.TrackSpectrum`).
+    band_wavelengths_m : tuple of float, optional
+        ``(shortest, longest)`` wavelength of the band, m; default
+        :data:`~railcar.excitation.track.DEFAULT_BAND_WAVELENGTHS_M` (3 to 150 m).
+    flange_clearance_m : float, optional
+        The clearance of the flange contact probability, m, positive; default
+        :data:`DEFAULT_FLANGE_CLEARANCE_M` (5 mm).
+    points : int, optional
+        The points of the log frequency grid (unless the spectrum has its own); default
+        :data:`RIDE_POINTS`.
+    name : str or None, optional
+        The loop's name in the result; ``None`` (default): the controller's, or ``"passive"``.
+    loop : TrackLoop or None, optional
+        A precomputed :func:`track_loop` of the same controller and plant (its grid is used, not
+        ``band_wavelengths_m`` and ``points``); ``None`` (default): computed here.
+    gain : float, optional
+        The gain ``g`` on the controller, dimensionless; default 1.
+
+    Returns
+    -------
+    RideResponse
+        The PSDs and the rms values, probabilities and comfort figures (SI units).
+
+    Raises
+    ------
+    SimulationError
+        If ``flange_clearance_m`` is not a finite positive number.
+    """
     clearance = as_positive("flange clearance", flange_clearance_m, "m", SimulationError)
     speed = plant.speed_m_s
     frequencies = (ride_frequencies(speed, band_wavelengths_m, points, spectrum) if loop is None

@@ -44,7 +44,37 @@ def balance_state_space(A: np.ndarray, B: np.ndarray | None = None, C: np.ndarra
                         ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Diagonal similarity ``T`` (a vector) balancing A; returns ``T^-1 A T, T^-1 B, C T, T``.
 
-    ``B`` and ``C`` default to empty matrices (no inputs, no outputs).
+    LAPACK ``gebal`` through ``scipy.linalg.matrix_balance``, without permutation; the scale
+    factors are powers of two, so the transformation is exact and changes no pole, zero or
+    transfer function.
+
+    Parameters
+    ----------
+    A : numpy.ndarray of shape (n, n)
+        State matrix, in the units of the system's states (1/s for a continuous-time system).
+    B : numpy.ndarray of shape (n, m) or None, optional
+        Input matrix, in the units of the states per unit of input. ``None`` (the default) is an
+        empty ``(n, 0)`` matrix (no inputs).
+    C : numpy.ndarray of shape (p, n) or None, optional
+        Output matrix, in the units of the outputs per unit of state. ``None`` (the default) is an
+        empty ``(0, n)`` matrix (no outputs).
+
+    Returns
+    -------
+    A_balanced : numpy.ndarray of shape (n, n)
+        ``T^-1 A T``, same units as ``A``.
+    B_balanced : numpy.ndarray of shape (n, m)
+        ``T^-1 B``.
+    C_balanced : numpy.ndarray of shape (p, n)
+        ``C T``.
+    scale : numpy.ndarray of shape (n,)
+        The diagonal of ``T`` (powers of two, dimensionless); the balanced state is ``T^-1 x``.
+
+    Raises
+    ------
+    railcar.errors.ValidationError
+        If a matrix is not a finite 2-d array of numbers, ``A`` is not square, or the shapes of
+        ``B`` and ``C`` do not fit the ``n`` states of ``A``.
     """
     A, B, C, _ = state_space_arrays(A, B, C)
     n = A.shape[0]
@@ -59,7 +89,35 @@ def balance_state_space(A: np.ndarray, B: np.ndarray | None = None, C: np.ndarra
 
 def balance_system_matrix(A: np.ndarray, B: np.ndarray, C: np.ndarray
                           ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Diagonal similarity balancing of the system matrix ``[A B; C 0]`` (slycot ``tb01id``)."""
+    """Diagonal similarity balancing of the system matrix ``[A B; C 0]`` (slycot ``tb01id``).
+
+    For realisations whose B and C are as badly scaled as A; unlike
+    :func:`balance_state_space` the scale factors are not returned.
+
+    Parameters
+    ----------
+    A : numpy.ndarray of shape (n, n)
+        State matrix, in the units of the system's states (1/s for a continuous-time system).
+    B : numpy.ndarray of shape (n, m)
+        Input matrix, in the units of the states per unit of input.
+    C : numpy.ndarray of shape (p, n)
+        Output matrix, in the units of the outputs per unit of state.
+
+    Returns
+    -------
+    A_balanced : numpy.ndarray of shape (n, n)
+        ``T^-1 A T`` for the diagonal similarity ``T`` chosen by ``tb01id``.
+    B_balanced : numpy.ndarray of shape (n, m)
+        ``T^-1 B``.
+    C_balanced : numpy.ndarray of shape (p, n)
+        ``C T``.
+
+    Raises
+    ------
+    railcar.errors.ValidationError
+        If ``B`` or ``C`` is ``None``, a matrix is not a finite 2-d array of numbers, ``A`` is not
+        square, or the shapes of ``B`` and ``C`` do not fit the ``n`` states of ``A``.
+    """
     import slycot
 
     A, B, C, _ = state_space_arrays(A, B, C)

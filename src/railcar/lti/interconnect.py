@@ -35,7 +35,46 @@ def feedback(plant: NamedSystem, controller: StateSpaceRealization, control: str
              measured: str = "measured", noise_names: Sequence[str] | None = None,
              name: str = "closed_loop") -> NamedSystem:
     """The closed loop of ``plant`` and ``controller`` (input ``y + n``, output ``u``), see the module
-    docstring. ``noise_names`` default to ``noise_<measured output name>``."""
+    docstring.
+
+    The closed loop has the state ``[x; x_c]`` (the controller's states named ``controller_1``,
+    ``controller_2``, ...), the plant's input groups other than ``control`` plus
+    :data:`NOISE_GROUP`, and the plant's output groups plus ``control`` (the control input,
+    named as in the plant).
+
+    Parameters
+    ----------
+    plant : NamedSystem
+        The plant, with the input group ``control`` and the output group ``measured``, in SI
+        units; its measured outputs must not depend directly on the control input.
+    controller : StateSpaceRealization
+        ``x_c_dot = A_c x_c + B_c v``, ``u = C_c x_c + D_c v``, with one input per measured
+        output and one output per control input (``A_c`` in 1/s).
+    control : str, optional
+        Name of the plant's control input group; default ``"control"``.
+    measured : str, optional
+        Name of the plant's measured output group; default ``"measured"``.
+    noise_names : sequence of str or None, optional
+        Names of the sensor noise inputs, one per measured output; ``None`` (the default) gives
+        ``noise_<measured output name>``. Each is in the unit of its measured output.
+    name : str, optional
+        Name of the closed loop; default ``"closed_loop"``.
+
+    Returns
+    -------
+    NamedSystem
+        The closed loop.
+
+    Raises
+    ------
+    railcar.errors.InterconnectionError
+        If ``plant`` is not a :class:`~railcar.lti.named.NamedSystem` or ``controller`` not a
+        :class:`~railcar.lti.statespace.StateSpaceRealization`, ``control``, ``measured`` or
+        ``name`` is not a string, ``noise_names`` is not a sequence of names, the plant has no
+        such group, the controller's inputs and outputs do not match the measured outputs and
+        controls, the measured outputs depend directly on the control (an algebraic loop), or
+        the number of noise names differs from the number of measured outputs.
+    """
     as_instance("plant", plant, NamedSystem, "a NamedSystem", InterconnectionError)
     as_instance("controller", controller, StateSpaceRealization, "a StateSpaceRealization", InterconnectionError)
     for label, value in (("control", control), ("measured", measured), ("name", name)):

@@ -28,6 +28,34 @@ class NamedSystem:
 
     ``B[g]`` has a column per name in ``input_names[g]``, ``C[o]`` a row per name in
     ``output_names[o]``; a feedthrough ``D[(o, g)]`` that is not given is zero.
+
+    Parameters
+    ----------
+    A : numpy.ndarray of shape (n, n)
+        State matrix of ``x_dot = A x + sum_g B[g] w_g``, in 1/s (SI units of the states).
+    B : mapping of str to numpy.ndarray of shape (n, m_g)
+        Input matrix of each input group ``g``, in the units of the state derivative per unit
+        of the group's inputs (SI).
+    C : mapping of str to numpy.ndarray of shape (p_o, n)
+        Output matrix of each output group ``o``, in the units of the outputs per unit of state.
+    D : mapping of (str, str) to numpy.ndarray of shape (p_o, m_g)
+        Feedthrough keyed by ``(output group, input group)``; a pair not given is zero.
+    state_names : sequence of str
+        One name per state (``n`` of them).
+    input_names : mapping of str to sequence of str
+        The signal names of each input group, one per column of ``B[g]``.
+    output_names : mapping of str to sequence of str
+        The signal names of each output group, one per row of ``C[o]``.
+    name : str, optional
+        Name of the system (in error messages and python-control); default ``"system"``.
+
+    Raises
+    ------
+    railcar.errors.SignalError
+        If ``A`` is not a finite square matrix with one state name per state, ``B``, ``C``,
+        ``D``, ``input_names`` or ``output_names`` is not a mapping, a matrix group has no
+        names or a matrix is not finite, a ``D`` key is not an ``(output, input)`` pair of
+        known groups, or a matrix's shape does not fit the states and names.
     """
 
     A: np.ndarray = field(repr=False)
@@ -88,10 +116,17 @@ class NamedSystem:
     # ----------------------------------------------------------------- size and stability
     @property
     def n_states(self) -> int:
+        """Number of states ``n`` (the order of A), dimensionless."""
         return self.A.shape[0]
 
     def poles(self) -> np.ndarray:
-        """Eigenvalues of A."""
+        """Eigenvalues of A.
+
+        Returns
+        -------
+        numpy.ndarray of shape (n,)
+            The poles, complex, in 1/s (imaginary parts in rad/s); empty without states.
+        """
         return np.linalg.eigvals(self.A) if self.n_states else np.zeros(0, dtype=complex)
 
     @property
@@ -101,15 +136,18 @@ class NamedSystem:
 
     @property
     def stable(self) -> bool:
+        """True when the spectral abscissa is below zero (every pole strictly in the left half plane)."""
         return self.spectral_abscissa < 0.0
 
     # ----------------------------------------------------------------- groups
     @property
     def input_groups(self) -> tuple[str, ...]:
+        """Names of the input groups, in the order of ``B``."""
         return tuple(self.B)
 
     @property
     def output_groups(self) -> tuple[str, ...]:
+        """Names of the output groups, in the order of ``C``."""
         return tuple(self.C)
 
     def _check_groups(self, inputs: Sequence[str], outputs: Sequence[str]) -> None:
@@ -124,14 +162,60 @@ class NamedSystem:
                 raise SignalError(f"unknown output group {group!r}; {self.name} has {sorted(self.C)}")
 
     def feedthrough(self, output_group: str, input_group: str) -> np.ndarray:
-        """``D[(output_group, input_group)]``, zero when not given."""
+        """``D[(output_group, input_group)]``, zero when not given.
+
+        Parameters
+        ----------
+        output_group : str
+            Name of an output group of the system.
+        input_group : str
+            Name of an input group of the system.
+
+        Returns
+        -------
+        numpy.ndarray of shape (p_o, m_g)
+            The feedthrough, in the units of the outputs per unit of input; zeros when not given.
+
+        Raises
+        ------
+        railcar.errors.SignalError
+            If a group name is not a string or is not a group of the system.
+        """
         self._check_groups((input_group,), (output_group,))
         return self.D.get((output_group, input_group),
                           np.zeros((len(self.output_names[output_group]), len(self.input_names[input_group]))))
 
     def matrices(self, inputs: Sequence[str], outputs: Sequence[str]
                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, list[str], list[str]]:
-        """``(A, B, C, D, input names, output names)`` for chosen input and output groups, in order."""
+        """``(A, B, C, D, input names, output names)`` for chosen input and output groups, in order.
+
+        Parameters
+        ----------
+        inputs : sequence of str
+            The input groups, whose ``B`` blocks are stacked side by side in this order.
+        outputs : sequence of str
+            The output groups, whose ``C`` blocks are stacked one below the other in this order.
+
+        Returns
+        -------
+        A : numpy.ndarray of shape (n, n)
+            The state matrix (the stored array itself, not a copy), in 1/s.
+        B : numpy.ndarray of shape (n, m)
+            ``[B[g_1], B[g_2], ...]``; ``(n, 0)`` without inputs.
+        C : numpy.ndarray of shape (p, n)
+            ``[C[o_1]; C[o_2]; ...]``; ``(0, n)`` without outputs.
+        D : numpy.ndarray of shape (p, m)
+            The feedthrough blocks in the same order, zero where not given.
+        input_names : list of str
+            The names of the ``m`` inputs, group by group.
+        output_names : list of str
+            The names of the ``p`` outputs, group by group.
+
+        Raises
+        ------
+        railcar.errors.SignalError
+            If a group name is not a string or is not a group of the system.
+        """
         self._check_groups(inputs, outputs)
         n = self.n_states
         B = np.hstack([self.B[g] for g in inputs]) if inputs else np.zeros((n, 0))
@@ -150,7 +234,26 @@ class NamedSystem:
         return self.A, B, C, D, input_names, output_names
 
     def to_statespace(self, inputs: Sequence[str], outputs: Sequence[str]):
-        """A python-control ``StateSpace`` of the chosen input and output groups, with names."""
+        """A python-control ``StateSpace`` of the chosen input and output groups, with names.
+
+        Parameters
+        ----------
+        inputs : sequence of str
+            The input groups, in order (as :meth:`matrices`).
+        outputs : sequence of str
+            The output groups, in order (as :meth:`matrices`).
+
+        Returns
+        -------
+        control.StateSpace
+            The system of :meth:`matrices`, named ``name``, with the state, input and output
+            names as its signal labels.
+
+        Raises
+        ------
+        railcar.errors.SignalError
+            If a group name is not a string or is not a group of the system.
+        """
         import control
 
         A, B, C, D, input_names, output_names = self.matrices(inputs, outputs)

@@ -23,7 +23,23 @@ __all__ = ["LinearPlant", "Plant", "numbered"]
 
 @runtime_checkable
 class Plant(Protocol):
-    """The interface of a plant that controller designs, closed loops and studies use."""
+    """The interface of a plant that controller designs, closed loops and studies use.
+
+    ``x_dot = A x + B u + B_disturbance d``, ``y = C x``, in SI units. A protocol: a class offering
+    these attributes and properties is a plant (``isinstance`` checks them at run time); no one
+    constructs it.
+
+    Attributes
+    ----------
+    A : numpy.ndarray of shape (n, n)
+        State matrix, in 1/s.
+    B : numpy.ndarray of shape (n, m)
+        Control input matrix, in the units of the state derivative per unit of control.
+    C : numpy.ndarray of shape (p, n)
+        Measured output matrix, in the units of the measurements per unit of state.
+    B_disturbance : numpy.ndarray of shape (n, q)
+        Disturbance input matrix, in the units of the state derivative per unit of disturbance.
+    """
 
     A: np.ndarray
     B: np.ndarray
@@ -31,13 +47,19 @@ class Plant(Protocol):
     B_disturbance: np.ndarray
 
     @property
-    def state_names(self) -> tuple[str, ...]: ...
+    def state_names(self) -> tuple[str, ...]:
+        """Names of the ``n`` states, in the order of A's rows."""
+        ...
 
     @property
-    def input_names(self) -> tuple[str, ...]: ...
+    def input_names(self) -> tuple[str, ...]:
+        """Names of the ``m`` control inputs, in the order of B's columns."""
+        ...
 
     @property
-    def output_names(self) -> tuple[str, ...]: ...
+    def output_names(self) -> tuple[str, ...]:
+        """Names of the ``p`` measured outputs, in the order of C's rows."""
+        ...
 
     @property
     def layout(self) -> str:
@@ -45,7 +67,10 @@ class Plant(Protocol):
         ...
 
     @property
-    def system(self) -> NamedSystem: ...
+    def system(self) -> NamedSystem:
+        """The plant as a :class:`~railcar.lti.named.NamedSystem`: input groups ``control`` and
+        ``disturbance`` (and any others), output group ``measured`` (and any others)."""
+        ...
 
 
 def numbered(prefix: str, count: int) -> tuple[str, ...]:
@@ -59,6 +84,27 @@ class LinearPlant:
 
     ``B_disturbance`` defaults to ``B`` (a matched disturbance). Signals are numbered:
     states ``x_1 ..``, inputs ``u_1 ..``, outputs ``y_1 ..``, disturbances ``d_1 ..``.
+    The matrices are stored as float arrays of at least 2 dimensions.
+
+    Parameters
+    ----------
+    A : numpy.ndarray of shape (n, n)
+        State matrix, in 1/s (SI units of the states).
+    B : numpy.ndarray of shape (n, m)
+        Control input matrix, in the units of the state derivative per unit of control.
+    C : numpy.ndarray of shape (p, n)
+        Measured output matrix, in the units of the measurements per unit of state.
+    B_disturbance : numpy.ndarray of shape (n, q) or None, optional
+        Disturbance input matrix, in the units of the state derivative per unit of disturbance;
+        ``None`` (the default) is a copy of ``B``.
+    name : str, optional
+        Name of the plant (of its :attr:`system`); default ``"plant"``.
+
+    Raises
+    ------
+    railcar.errors.SignalError
+        If a matrix is not an array of numbers or has non-finite entries, or the shapes are
+        inconsistent (``A`` not square, ``B``, ``C`` or ``B_disturbance`` not fitting its states).
     """
 
     A: np.ndarray
@@ -84,39 +130,51 @@ class LinearPlant:
 
     @property
     def n_states(self) -> int:
+        """Number of states ``n``, dimensionless."""
         return self.A.shape[0]
 
     @property
     def n_inputs(self) -> int:
+        """Number of control inputs ``m``, dimensionless."""
         return self.B.shape[1]
 
     @property
     def n_outputs(self) -> int:
+        """Number of measured outputs ``p``, dimensionless."""
         return self.C.shape[0]
 
     @property
     def state_names(self) -> tuple[str, ...]:
+        """``("x_1", ..., "x_n")``."""
         return numbered("x", self.n_states)
 
     @property
     def input_names(self) -> tuple[str, ...]:
+        """``("u_1", ..., "u_m")``."""
         return numbered("u", self.n_inputs)
 
     @property
     def output_names(self) -> tuple[str, ...]:
+        """``("y_1", ..., "y_p")``."""
         return numbered("y", self.n_outputs)
 
     @property
     def disturbance_names(self) -> tuple[str, ...]:
+        """``("d_1", ..., "d_q")``, one per column of ``B_disturbance``."""
         return numbered("d", self.B_disturbance.shape[1])
 
     @property
     def layout(self) -> str:
+        """Name of the sensor layout: always ``"outputs"`` (every output of C is measured)."""
         return "outputs"
 
     @cached_property
     def system(self) -> NamedSystem:
-        """Input groups ``control`` and ``disturbance``, output group ``measured``."""
+        """Input groups ``control`` and ``disturbance``, output group ``measured``.
+
+        The plant as a :class:`~railcar.lti.named.NamedSystem` named ``name``, without
+        feedthrough; computed once.
+        """
         return NamedSystem(self.A, {"control": self.B, "disturbance": self.B_disturbance},
                            {"measured": self.C}, {}, self.state_names,
                            {"control": self.input_names, "disturbance": self.disturbance_names},

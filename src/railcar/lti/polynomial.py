@@ -65,7 +65,26 @@ def determinant_roots(coefficients: np.ndarray) -> np.ndarray:
     """Roots of ``det P(s)`` for a square polynomial matrix (ascending coefficients).
 
     Finite generalised eigenvalues of the block companion pencil (scipy QZ), so the
-    leading coefficient may be singular; infinite eigenvalues are dropped.
+    leading coefficient may be singular; infinite eigenvalues are dropped (an eigenvalue
+    ``(alpha, beta)`` is infinite when ``|beta| <= DETERMINANT_INFINITE_RTOL |alpha|``).
+
+    Parameters
+    ----------
+    coefficients : numpy.ndarray of shape (degree + 1, r, r)
+        Ascending coefficients ``P_0 .. P_degree`` of ``P(s) = sum_k P_k s^k``; a single
+        ``(r, r)`` matrix is degree 0. Units are those of ``P``; ``s`` is in rad/s (or in the
+        unit of the caller's time scale).
+
+    Returns
+    -------
+    numpy.ndarray of shape (k,)
+        The finite roots, complex, in the unit of ``s``; empty for degree 0.
+
+    Raises
+    ------
+    railcar.errors.FractionError
+        If ``coefficients`` is not an array of numbers, not a sequence of matrices, or has
+        non-finite entries.
     """
     P = as_coefficients(coefficients, "polynomial matrix")
     degree, r = P.shape[0] - 1, P.shape[1]
@@ -82,7 +101,25 @@ def determinant_roots(coefficients: np.ndarray) -> np.ndarray:
 
 
 def polynomial_from_roots(roots: Sequence[complex]) -> np.ndarray:
-    """Monic real polynomial with the given roots, ascending coefficients ``c_0 .. c_n = 1``."""
+    """Monic real polynomial with the given roots, its coefficients ascending (``c_0`` to ``c_n = 1``).
+
+    Parameters
+    ----------
+    roots : sequence of complex
+        The roots, closed under complex conjugation, in the unit of the polynomial's variable
+        (rad/s for a Laplace variable); an empty sequence gives the constant polynomial 1.
+
+    Returns
+    -------
+    numpy.ndarray of shape (n + 1,)
+        Real ascending coefficients ``c_0 .. c_n``, with ``c_n = 1``.
+
+    Raises
+    ------
+    railcar.errors.ValidationError
+        If ``roots`` is not a finite 1-d array of numbers, or is not closed under conjugation
+        (the imaginary parts of the coefficients exceed ``CONJUGATE_RTOL`` of the largest).
+    """
     roots = as_array("roots", roots, complex_values=True)
     if roots.ndim != 1:
         raise ValidationError(f"roots must be a sequence of numbers, got an array of shape {roots.shape}")

@@ -30,9 +30,18 @@ __all__ = ["BalancedTruncation", "balanced_truncation"]
 
 @dataclass(frozen=True)
 class BalancedTruncation:
-    """A reduced model (:func:`balanced_truncation`): its realisation, every Hankel singular value of
-    the full system (decreasing, in the system's own units) and the bound ``2 sum sigma_(r+1..n)`` on
-    ``||G - G_r||_inf``."""
+    """A reduced model (:func:`balanced_truncation`) with its error bound.
+
+    Parameters
+    ----------
+    realization : StateSpaceRealization
+        The reduced system ``G_r``, in the full system's units.
+    hankel_values : numpy.ndarray of shape (n,)
+        Every Hankel singular value of the full system, decreasing, in the system's own units (those
+        of its output per unit of its input).
+    error_bound : float
+        The bound ``2 (sigma_(r+1) + ... + sigma_n)`` on ``||G - G_r||_inf``, in the same units.
+    """
 
     realization: StateSpaceRealization
     hankel_values: np.ndarray
@@ -40,6 +49,7 @@ class BalancedTruncation:
 
     @property
     def order(self) -> int:
+        """The reduced system's number of states."""
         return self.realization.order
 
     @property
@@ -52,10 +62,32 @@ class BalancedTruncation:
 
 def balanced_truncation(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray | None, order: int
                         ) -> BalancedTruncation:
-    """The balanced truncation of the stable ``(A, B, C, D)`` to ``order`` states (module docstring; ``D``
-    is kept, ``None``: zero); :class:`~railcar.errors.AnalysisError` when ``A`` is not Hurwitz or the
-    reduction fails, :class:`~railcar.errors.ValidationError` for a negative or non-integer order. An
-    order at or above that of a minimal realisation keeps the minimal part."""
+    """The balanced truncation of the stable ``(A, B, C, D)`` to ``order`` states (module docstring).
+
+    An order at or above that of a minimal realisation keeps the minimal part.
+
+    Parameters
+    ----------
+    A, B, C : numpy.ndarray
+        The stable system's state, input and output matrices (n x n, n x m, p x n), in any consistent
+        units.
+    D : numpy.ndarray or None
+        Its feedthrough (p x m), kept as it is; ``None``: zero.
+    order : int
+        The states to keep, at least 0.
+
+    Returns
+    -------
+    BalancedTruncation
+        The reduced realisation, the full system's Hankel singular values and the error bound.
+
+    Raises
+    ------
+    railcar.errors.AnalysisError
+        ``A`` is not Hurwitz, or slycot's reduction fails.
+    railcar.errors.ValidationError
+        ``order`` negative or not an integer, or matrices of inconsistent shapes.
+    """
     import slycot
 
     A, B, C, D = state_space_arrays(A, B, C, D)

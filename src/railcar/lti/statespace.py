@@ -16,7 +16,30 @@ __all__ = ["StateSpaceRealization", "static_gain"]
 
 @dataclass(frozen=True)
 class StateSpaceRealization:
-    """A state-space realisation ``(A, B, C, D)`` with a note on how it was obtained."""
+    """A state-space realisation ``(A, B, C, D)`` with a note on how it was obtained.
+
+    ``x_dot = A x + B w``, ``z = C x + D w``; the matrices are stored as float arrays.
+
+    Parameters
+    ----------
+    A : numpy.ndarray of shape (n, n)
+        State matrix, in 1/s (SI units of the states).
+    B : numpy.ndarray of shape (n, m)
+        Input matrix, in the units of the state derivative per unit of input.
+    C : numpy.ndarray of shape (p, n)
+        Output matrix, in the units of the outputs per unit of state.
+    D : numpy.ndarray of shape (p, m)
+        Feedthrough, in the units of the outputs per unit of input.
+    method : str, optional
+        How the realisation was obtained (e.g. ``"observer form of the left fraction in p = tau s"``);
+        default ``""``.
+
+    Raises
+    ------
+    railcar.errors.FractionError
+        If a matrix is not a finite 2-d array of numbers or the shapes are inconsistent
+        (``A`` not square, ``B``, ``C`` or ``D`` not fitting ``n``, ``m`` and ``p``).
+    """
 
     A: np.ndarray
     B: np.ndarray
@@ -37,33 +60,76 @@ class StateSpaceRealization:
 
     @property
     def order(self) -> int:
+        """Number of states ``n`` (the order of A), dimensionless."""
         return self.A.shape[0]
 
     @property
     def n_inputs(self) -> int:
+        """Number of inputs ``m`` (the columns of B), dimensionless."""
         return self.B.shape[1]
 
     @property
     def n_outputs(self) -> int:
+        """Number of outputs ``p`` (the rows of C), dimensionless."""
         return self.C.shape[0]
 
     def frequency_response(self, s: complex) -> np.ndarray:
-        """``C (sI - A)^-1 B + D`` at one complex frequency."""
+        """``C (sI - A)^-1 B + D`` at one complex frequency.
+
+        Parameters
+        ----------
+        s : complex
+            Complex frequency, in 1/s (``j omega`` with ``omega`` in rad/s on the imaginary axis).
+
+        Returns
+        -------
+        numpy.ndarray of shape (p, m)
+            The complex transfer matrix at ``s``, in the units of the outputs per unit of input;
+            ``D`` itself (as complex) without states.
+        """
         n = self.A.shape[0]
         if n == 0:
             return self.D.astype(complex)
         return self.C @ np.linalg.solve(s * np.eye(n) - self.A, self.B) + self.D
 
     def poles(self) -> np.ndarray:
+        """Eigenvalues of A.
+
+        Returns
+        -------
+        numpy.ndarray of shape (n,)
+            The poles, complex, in 1/s (imaginary parts in rad/s); empty without states.
+        """
         return np.linalg.eigvals(self.A) if self.order else np.zeros(0, dtype=complex)
 
     def negated_input(self) -> StateSpaceRealization:
-        """The same system driven by ``-w``: B and D change sign."""
+        """The same system driven by ``-w``: B and D change sign.
+
+        Returns
+        -------
+        StateSpaceRealization
+            ``(A, -B, C, -D)`` with the same ``method``.
+        """
         return StateSpaceRealization(self.A, -self.B, self.C, -self.D, self.method)
 
     def to_statespace(self, inputs: Sequence[str] | None = None, outputs: Sequence[str] | None = None,
                       name: str | None = None):
-        """A python-control ``StateSpace`` with the given signal names."""
+        """A python-control ``StateSpace`` with the given signal names.
+
+        Parameters
+        ----------
+        inputs : sequence of str or None, optional
+            Names of the ``m`` inputs; ``None`` (the default) lets python-control number them.
+        outputs : sequence of str or None, optional
+            Names of the ``p`` outputs; ``None`` (the default) lets python-control number them.
+        name : str or None, optional
+            Name of the system; ``None`` (the default) lets python-control choose one.
+
+        Returns
+        -------
+        control.StateSpace
+            ``control.ss(A, B, C, D)`` with those names.
+        """
         import control
 
         return control.ss(self.A, self.B, self.C, self.D, inputs=inputs, outputs=outputs, name=name)
@@ -81,7 +147,26 @@ def series(first: StateSpaceRealization, second: StateSpaceRealization, method: 
 
 
 def static_gain(D: np.ndarray, method: str = "static gain") -> StateSpaceRealization:
-    """A realisation without states: ``z = D w``."""
+    """A realisation without states: ``z = D w``.
+
+    Parameters
+    ----------
+    D : numpy.ndarray of shape (p, m)
+        The gain, in the units of the outputs per unit of input; a scalar or a vector is
+        taken as a ``(1, 1)`` or ``(1, m)`` matrix.
+    method : str, optional
+        Note of how the realisation was obtained; default ``"static gain"``.
+
+    Returns
+    -------
+    StateSpaceRealization
+        Order 0: ``A`` is ``(0, 0)``, ``B`` ``(0, m)``, ``C`` ``(p, 0)`` and ``D`` the gain.
+
+    Raises
+    ------
+    railcar.errors.FractionError
+        If ``D`` is not a finite array of numbers or has more than 2 dimensions.
+    """
     D = as_array("D", D, FractionError)
     if D.ndim > 2:
         raise FractionError(f"a static gain is a matrix, got shape {D.shape}")

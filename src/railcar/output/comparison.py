@@ -39,7 +39,24 @@ def _verdict_cell(verdict: str) -> str:
 
 
 def comparison_markdown(result: ComparisonResult) -> str:
-    """The comparison as a markdown table, one row per case (a controller on its layout)."""
+    """The comparison as a markdown table, one row per case (a controller on its layout).
+
+    The first table is on the paper's disturbance through the hardware; then the ride on the track,
+    and with ``config.nonlinear`` the ride on the nonlinear car; figures computed without the force
+    limit are marked and footnoted (:data:`NO_LIMIT_NOTE`), and the three figures of
+    :data:`COMPARISON_FIGURES` are linked.
+
+    Parameters
+    ----------
+    result : ComparisonResult
+        What :func:`railcar.studies.compare.compare_controllers` returns.
+
+    Returns
+    -------
+    str
+        The markdown document (SI figures in the units of the column headings: mm, kN, ms, m/s^2,
+        Hz, % of the time).
+    """
     hardware = result.config.hardware.to_dict()
     lines = [f"# Controllers on real hardware: {result.vehicle.name}, "
              f"{result.config.speed_m_s * 3.6:.0f} km/h", "",
@@ -171,7 +188,28 @@ def _nonlinear_table(result: ComparisonResult) -> list[str]:
 
 def write_comparison(result: ComparisonResult, out_dir: str | os.PathLike[str],
                      progress: Callable[[int], object] | None = None) -> list[Path]:
-    """Write :data:`COMPARISON_FILES` to ``out_dir``, all or none."""
+    """Write :data:`COMPARISON_FILES` to ``out_dir``, all or none.
+
+    Parameters
+    ----------
+    result : ComparisonResult
+        What :func:`railcar.studies.compare.compare_controllers` returns.
+    out_dir : str or os.PathLike
+        The folder to write into; made if it does not exist (and removed again if the writing
+        fails).
+    progress : callable or None, optional
+        Called with 1 after each figure is drawn. Default ``None``: no progress.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written, in ``out_dir``.
+
+    Raises
+    ------
+    railcar.errors.ExportError
+        A file that cannot be written.
+    """
     with staged_folder(out_dir, "railcar-compare") as staging:
         write_text(staging / "comparison.json", json_text(result.to_dict()))
         write_text(staging / "comparison.md", comparison_markdown(result))

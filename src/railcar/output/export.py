@@ -48,7 +48,28 @@ _MATRICES = ("A", "B", "B_disturbance", "B_track", "C", "C_performance", "D_perf
 
 
 def plant_to_dict(plant: RailcarPlant) -> dict[str, Any]:
-    """The plant as plain Python data (lists of floats and strings), for JSON."""
+    """The plant as plain Python data (lists of floats and strings), for JSON.
+
+    Parameters
+    ----------
+    plant : RailcarPlant
+        The plant (``railcar.build_plant(vehicle, speed_m_s)``).
+
+    Returns
+    -------
+    dict
+        ``format`` (``"railcar-plant-1"``), ``actuator`` (its ``to_dict()`` or ``None``),
+        ``vehicle`` (its name), ``speed_m_s`` (m/s), ``sensor_layout``, ``parameters`` (the vehicle's
+        SI values, :meth:`~railcar.vehicle.parameters.VehicleParameters.as_dict`), the names of the
+        states, inputs, disturbances, track inputs, measured and performance outputs, ``units``
+        (signal name to its SI unit) and the matrices ``A``, ``B``, ``B_disturbance``, ``B_track``,
+        ``C``, ``C_performance`` and the ``D_performance`` blocks as nested lists (SI).
+
+    Raises
+    ------
+    railcar.errors.ValidationError
+        ``plant`` that is not a :class:`~railcar.dynamics.plant.RailcarPlant`.
+    """
     check_railcar_plant(plant)
     names = {
         "state_names": list(plant.state_names),
@@ -79,7 +100,42 @@ def controller_to_dict(controller: Controller, implementation: DigitalImplementa
     and with an ``implementation`` its discretisation at top level (``Ad, Bd, Cd, Dd``, ``sample_time_s``,
     ``delay_samples``, the discretisation, and the actuator it was checked with), refused
     (:class:`~railcar.errors.ExportError`) when the sampled loop with ``plant`` (default the design
-    plant) is unstable."""
+    plant) is unstable.
+
+    Parameters
+    ----------
+    controller : Controller
+        Any controller (what a designer's ``design(plant)`` returns).
+    implementation : DigitalImplementation or None, optional
+        The digital implementation to discretise the controller with and to check the sampled
+        loop for. Default ``None``: the continuous realisation only.
+    plant : Plant or None, optional
+        The plant to check the sampled loop on; it must measure and actuate the design plant's
+        signals. Default ``None``: the controller's design plant.
+
+    Returns
+    -------
+    dict
+        ``format`` (``"railcar-controller-2"``), the controller's ``to_dict()``, ``input_names``
+        (the measured outputs y), ``output_names`` (the actuator forces u), ``units`` (SI), the
+        realisation ``A``, ``B``, ``C``, ``D`` and the ``law``; with an ``implementation`` also
+        ``Ad``, ``Bd``, ``Cd``, ``Dd``, ``sample_time_s`` (s), ``sample_rate_hz`` (Hz),
+        ``delay_samples``, the discretisation, the actuator, ``force_limit_n`` (N), the sensor
+        noise (rms per measured output in its unit: m, rad, m/s) and the sampled loop's spectral
+        radius and decay rate (1/s).
+
+    Raises
+    ------
+    railcar.errors.ValidationError
+        ``controller`` that is not a controller.
+    railcar.errors.InterconnectionError
+        A ``plant`` that is not a plant, or whose measured outputs or inputs differ from the
+        design plant's.
+    railcar.errors.DigitalImplementationError
+        An ``implementation`` that is not a :class:`~railcar.controllers.sampled.DigitalImplementation`.
+    railcar.errors.ExportError
+        A sampled loop that is unstable (spectral radius at least 1).
+    """
     check_controller(controller)
     if plant is not None:
         check_plant_fits(controller, plant)
@@ -182,7 +238,27 @@ def _write(path: str | os.PathLike[str], file_format: str, data: dict[str, Any])
 
 
 def export_plant(plant: RailcarPlant, path: str | os.PathLike[str], file_format: str) -> None:
-    """Write the plant to ``path`` as ``mat`` or ``json``."""
+    """Write the plant to ``path`` as ``mat`` or ``json``.
+
+    The content is :func:`plant_to_dict`'s; the file is written completely or not at all.
+
+    Parameters
+    ----------
+    plant : RailcarPlant
+        The plant (``railcar.build_plant(vehicle, speed_m_s)``).
+    path : str or os.PathLike
+        The file to write; ``"-"`` (JSON only) is standard output.
+    file_format : str
+        ``"mat"`` or ``"json"`` (:data:`EXPORT_FORMATS`).
+
+    Raises
+    ------
+    railcar.errors.ValidationError
+        ``plant`` that is not a :class:`~railcar.dynamics.plant.RailcarPlant`.
+    railcar.errors.ExportError
+        ``path`` that is not a file name (or is empty), an unknown ``file_format``, a ``mat`` file
+        to standard output, or a destination that cannot be written.
+    """
     check_railcar_plant(plant)
     _check_destination(path, file_format)
     _write(path, file_format, plant_to_dict(plant))
@@ -190,7 +266,37 @@ def export_plant(plant: RailcarPlant, path: str | os.PathLike[str], file_format:
 
 def export_controller(controller: Controller, path: str | os.PathLike[str], file_format: str,
                       implementation: DigitalImplementation | None = None, plant: Plant | None = None) -> None:
-    """Write any controller (and with an ``implementation`` its checked discretisation) as ``mat`` or ``json``."""
+    """Write any controller (and with an ``implementation`` its checked discretisation) as ``mat`` or ``json``.
+
+    The content is :func:`controller_to_dict`'s; the file is written completely or not at all.
+
+    Parameters
+    ----------
+    controller : Controller
+        Any controller (what a designer's ``design(plant)`` returns).
+    path : str or os.PathLike
+        The file to write; ``"-"`` (JSON only) is standard output.
+    file_format : str
+        ``"mat"`` or ``"json"`` (:data:`EXPORT_FORMATS`).
+    implementation : DigitalImplementation or None, optional
+        The digital implementation to export the discretisation for. Default ``None``: the
+        continuous realisation only.
+    plant : Plant or None, optional
+        The plant the sampled loop is checked on. Default ``None``: the design plant.
+
+    Raises
+    ------
+    railcar.errors.ValidationError
+        ``controller`` that is not a controller.
+    railcar.errors.InterconnectionError
+        A ``plant`` that is not a plant, or whose measured outputs or inputs differ from the
+        design plant's.
+    railcar.errors.DigitalImplementationError
+        An ``implementation`` that is not a :class:`~railcar.controllers.sampled.DigitalImplementation`.
+    railcar.errors.ExportError
+        ``path`` that is not a file name (or is empty), an unknown ``file_format``, an unstable
+        sampled loop, a ``mat`` file to standard output, or a destination that cannot be written.
+    """
     check_controller(controller)
     _check_destination(path, file_format)
     _write(path, file_format, controller_to_dict(controller, implementation, plant))

@@ -79,7 +79,23 @@ def save_figures(result: object, figures: Mapping[str, Callable[[Any], Figure]],
 
 def save_figure(figure: Figure, path: str | os.PathLike[str], tight: bool = True) -> None:
     """Save a figure to ``path`` completely or not at all; the format follows the suffix.
-    ``tight``: crop to what is drawn (one more layout pass); off for figures with fixed margins."""
+
+    Parameters
+    ----------
+    figure : matplotlib.figure.Figure
+        The figure to save (at 150 dpi).
+    path : str or os.PathLike
+        The file to write, ending in ``.png``, ``.pdf`` or ``.svg`` (:data:`FIGURE_FORMATS`).
+    tight : bool, optional
+        Crop to what is drawn (one more layout pass); off for figures with fixed margins.
+        Default ``True``.
+
+    Raises
+    ------
+    railcar.errors.ExportError
+        A suffix that is not one of :data:`FIGURE_FORMATS`, or a destination that cannot be
+        written.
+    """
     file_format = figure_format(path)
     buffer = io.BytesIO()
     options = {"pil_kwargs": {"compress_level": PNG_COMPRESS_LEVEL}} if file_format == "png" else {}
@@ -89,7 +105,25 @@ def save_figure(figure: Figure, path: str | os.PathLike[str], tight: bool = True
 
 # --------------------------------------------------------------------------- stability
 def stability_figure(analysis: StabilityAnalysis, title: str | None = None) -> Figure:
-    """Eigenvalues versus speed (root locus coloured by speed) and the largest real part versus speed."""
+    """Eigenvalues versus speed (root locus coloured by speed) and the largest real part versus speed.
+
+    The root locus shows the eigenvalues with ``|Re| < 60`` 1/s (the creep-damped modes lie far to
+    the left), their frequency in Hz against their real part in 1/s, speeds in km/h; the critical
+    speed, when there is one, is marked on the right.
+
+    Parameters
+    ----------
+    analysis : StabilityAnalysis
+        The passive car's eigenvalues over a speed sweep
+        (:class:`~railcar.dynamics.stability.StabilityAnalysis`).
+    title : str or None, optional
+        The figure's title. Default ``None``: "passive stability of" the vehicle's name.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The two-panel figure.
+    """
     points, critical = analysis.points, analysis.critical
     speeds = m_s_to_kmh(np.array([p.speed_m_s for p in points]))
     figure = Figure(figsize=(12, 4.8))
@@ -136,7 +170,30 @@ def experiment_figure(result: ExperimentResult | ExperimentTraces, signal: str, 
                       title: str) -> Figure:
     """Every run of one signal of an experiment (or of its traces, :mod:`railcar.output.traces`). The
     lower panel zooms on the runs other than the reference; for a control force it shows instead
-    what each controller leaves of the disturbance, u + d."""
+    what each controller leaves of the disturbance, u + d.
+
+    Parameters
+    ----------
+    result : ExperimentResult or ExperimentTraces
+        What :func:`railcar.studies.paper.run_paper_experiment` returns, or its traces
+        (:class:`~railcar.output.traces.ExperimentTraces`, holding ``signal``).
+    signal : str
+        The output to draw (``"y_1"``, ``"car_lateral_acceleration"``, ...); a name starting
+        with ``u_`` (``u_1`` to ``u_4``) is a control force, drawn with minus the disturbance.
+    scale : float
+        The factor from the signal's SI unit to the unit shown (1e3 for m to mm, 1e-3 for N to
+        kN).
+    label : str
+        The vertical axis's label, ending with the unit shown in brackets (``"... [mm]"``); the
+        lower panel repeats that unit.
+    title : str
+        The figure's title; the vehicle, the speed (km/h) and the seed are added below it.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The two-panel figure, with the fixed margins of :data:`EXPERIMENT_MARGINS`.
+    """
     traces = result if isinstance(result, ExperimentTraces) else experiment_traces(result, (signal,))
     time = traces.time
     figure = Figure(figsize=(10, 6.4))

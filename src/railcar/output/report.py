@@ -80,7 +80,24 @@ def controller_markdown(data: Mapping[str, Any]) -> list[str]:
 
 
 def report_markdown(result: ExperimentResult, figures: Mapping[str, str]) -> str:
-    """The report; ``figures`` maps each figure's file name to its caption."""
+    """The report; ``figures`` maps each figure's file name to its caption.
+
+    The setting, the paper's claims checked (:func:`railcar.studies.paper.paper_claims`), the
+    metrics of every run (:data:`REPORT_METRICS`), each controller's design data and assumption
+    report, and the figures.
+
+    Parameters
+    ----------
+    result : ExperimentResult
+        What :func:`railcar.studies.paper.run_paper_experiment` returns.
+    figures : mapping of str to str
+        Each figure's file name (relative to the report) to its caption, in the order shown.
+
+    Returns
+    -------
+    str
+        The markdown document.
+    """
     config, summary = result.config, result.to_dict()
     runs = result.run_names
     lines = [f"# Reproduction of Section 4 of Cavallo, Natale and Capasso on {result.vehicle.name}", ""]

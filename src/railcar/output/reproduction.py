@@ -46,7 +46,31 @@ def write_reproduction(result: ExperimentResult, out_dir: str | os.PathLike[str]
                        drawer: FigureDrawer | None = None) -> list[Path]:
     """Write figures, ``summary.json``, ``timeseries.csv`` and ``report.md`` to ``out_dir``, all or none;
     ``progress(1)`` after each file. The figures are drawn by ``drawer`` (started before the result
-    was computed, so that matplotlib was imported beside the computation), or by one started now."""
+    was computed, so that matplotlib was imported beside the computation), or by one started now.
+
+    Parameters
+    ----------
+    result : ExperimentResult
+        What :func:`railcar.studies.paper.run_paper_experiment` returns.
+    out_dir : str or os.PathLike
+        The folder to write :data:`REPRODUCTION_FILES` into; made if it does not exist (and
+        removed again if the writing fails).
+    progress : callable or None, optional
+        Called with 1 after each file. Default ``None``: no progress.
+    drawer : FigureDrawer or None, optional
+        The figure drawer (:class:`~railcar.output.background.FigureDrawer`) to draw the figures
+        with. Default ``None``: one is started for this call and stopped after it.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written, in ``out_dir``.
+
+    Raises
+    ------
+    railcar.errors.ExportError
+        A file that cannot be written.
+    """
     def advance() -> None:
         if progress is not None:
             progress(1)

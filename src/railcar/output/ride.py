@@ -77,7 +77,19 @@ def _table(entries: list[dict], with_simulation: bool) -> list[str]:
 
 def ride_markdown(result: RideResult) -> str:
     """The ride as markdown: the stationary ride per controller, the simulation, the equal-force
-    comparison and the speed sweep."""
+    comparison and the speed sweep.
+
+    Parameters
+    ----------
+    result : RideResult
+        What :func:`railcar.studies.ride.run_ride` returns.
+
+    Returns
+    -------
+    str
+        The markdown document, ending with a newline (figures in the units of the column
+        headings: mm, kN, m/s^2, km/h).
+    """
     data = result.to_dict()
     c = result.config
     h_f = result.vehicle.h_f
@@ -203,7 +215,28 @@ RIDE_FILES = ("ride.json", "ride.md", *RIDE_FIGURES)
 
 def write_ride(result: RideResult, out_dir: str | os.PathLike[str],
                progress: Callable[[int], object] | None = None) -> list[Path]:
-    """Write :data:`RIDE_FILES` to ``out_dir``, all or none."""
+    """Write :data:`RIDE_FILES` to ``out_dir``, all or none.
+
+    Parameters
+    ----------
+    result : RideResult
+        What :func:`railcar.studies.ride.run_ride` returns.
+    out_dir : str or os.PathLike
+        The folder to write into; made if it does not exist (and removed again if the writing
+        fails).
+    progress : callable or None, optional
+        Called with 1 after each figure is drawn. Default ``None``: no progress.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written, in ``out_dir``.
+
+    Raises
+    ------
+    railcar.errors.ExportError
+        A file that cannot be written.
+    """
     with staged_folder(out_dir, "railcar-ride") as staging:
         write_text(staging / "ride.json", json_text(result.to_dict()))
         write_text(staging / "ride.md", ride_markdown(result))

@@ -23,7 +23,21 @@ CSV_DIGITS = 9
 
 
 def jsonable(value: Any) -> Any:
-    """Plain JSON data: numpy scalars as Python numbers, tuples as lists, non-finite floats as ``None``."""
+    """Plain JSON data: numpy scalars as Python numbers, tuples as lists, non-finite floats as ``None``.
+
+    Dicts (their keys made strings), lists, tuples and numpy arrays are converted item by item;
+    anything else is returned as it is.
+
+    Parameters
+    ----------
+    value : object
+        The data to convert (units unchanged).
+
+    Returns
+    -------
+    object
+        The converted data: dicts, lists, Python numbers, strings, bools and ``None``.
+    """
     if isinstance(value, dict):
         return {str(k): jsonable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
@@ -38,7 +52,18 @@ def jsonable(value: Any) -> Any:
 
 
 def json_text(data: dict[str, Any]) -> str:
-    """One JSON object, indented, with a final newline (no NaN or infinity: those are ``null``)."""
+    """One JSON object, indented, with a final newline (no NaN or infinity: those are ``null``).
+
+    Parameters
+    ----------
+    data : dict
+        The object to write, converted by :func:`jsonable`.
+
+    Returns
+    -------
+    str
+        The JSON text.
+    """
     return json.dumps(jsonable(data), indent=1, allow_nan=False) + "\n"
 
 
@@ -59,7 +84,20 @@ def unit_suffix(unit: str) -> str:
 
 def timeseries_csv(result: ExperimentResult) -> str:
     """Time, the four disturbance forces, and the key signals of every run: columns
-    ``<run>.<signal>_<unit>`` (``colocated.u_1_n``, ``open_loop.car_lateral_acceleration_m_s2``)."""
+    ``<run>.<signal>_<unit>`` (``colocated.u_1_n``, ``open_loop.car_lateral_acceleration_m_s2``).
+
+    Parameters
+    ----------
+    result : ExperimentResult
+        What :func:`railcar.studies.paper.run_paper_experiment` returns.
+
+    Returns
+    -------
+    str
+        The CSV text: a header line, then one line per time step; ``time_s`` (s), ``d_1_n`` to
+        ``d_4_n`` (N) and the :data:`TIMESERIES_SIGNALS` of every run in their SI units, to
+        :data:`CSV_DIGITS` significant digits.
+    """
     columns = [result.time] + [result.disturbance[:, k] for k in range(result.disturbance.shape[1])]
     header = ["time_s"] + [f"d_{k + 1}_n" for k in range(result.disturbance.shape[1])]
     for run in result.run_names:

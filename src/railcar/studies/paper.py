@@ -57,7 +57,26 @@ __all__ = [
 
 @dataclass(frozen=True)
 class ControllerRun:
-    """One run of the experiment: its name, the sensor layout it measures and its design method."""
+    """One run of the experiment: its name, the sensor layout it measures and its design method.
+
+    Parameters
+    ----------
+    name : str
+        The run's name (``"open_loop"``, ``"colocated"``, ...), non-empty; it keys the result.
+    sensors : str
+        The sensor layout the run's plant measures (:func:`railcar.dynamics.sensor_layout`:
+        ``"wheelset"``, ``"bogie"``, ...).
+    designer : Designer
+        The design method, an object with ``design(plant)`` (``PassiveDesigner()``,
+        ``SlidingManifoldDesigner()``, ... of :mod:`railcar.controllers`).
+
+    Raises
+    ------
+    railcar.errors.ExperimentError
+        An empty or non-string name, or a designer without ``design``.
+    railcar.errors.SensorLayoutError
+        An unknown sensor layout.
+    """
 
     name: str
     sensors: str
@@ -97,6 +116,43 @@ class ExperimentConfig:
 
     ``runs`` are designed on the vehicle at ``speed_m_s``; ``reference_run`` names the run the
     others are compared with.
+
+    Parameters
+    ----------
+    speed_m_s : float, optional
+        The vehicle's speed, m/s (finite, positive). Default ``PAPER_SPEED_M_S`` (300 km/h).
+    seed : int, optional
+        The seed of the disturbance's noise, at least 0. Default 0.
+    duration : float, optional
+        The simulated time, s (positive). Default 10 s.
+    dt : float, optional
+        The time step of the simulation and the noise interval of the disturbance, s (positive,
+        within the duration). Default 1 ms.
+    band_hz : tuple of (float, float), optional
+        The disturbance's band-pass edges, Hz, ``0 < low < high``. Default
+        :data:`~railcar.excitation.forces.DEFAULT_BAND_HZ` (0.5 to 10 Hz).
+    filter_order : int, optional
+        The order of the Butterworth prototype of the disturbance filter, at least 1. Default
+        :data:`~railcar.excitation.forces.DEFAULT_ORDER` (2).
+    target_peak_displacement_m : float, optional
+        The passive car's peak front wheelset displacement the disturbance is scaled to, m
+        (positive). Default 5 mm (the paper's).
+    hold : str, optional
+        The disturbance's input hold in the exact discretisation, one of ``railcar.lti.HOLDS``
+        (``"foh"``, ``"zoh"``). Default ``"foh"``.
+    runs : tuple of ControllerRun, optional
+        The runs, with distinct names. Default :data:`PAPER_RUNS` (the paper's three).
+    reference_run : str, optional
+        The run the others are compared with, one of ``runs``. Default ``"open_loop"``.
+
+    Raises
+    ------
+    railcar.errors.SpeedError
+        A speed that is not a finite positive number.
+    railcar.errors.ExperimentError
+        Any other setting that is out of range, of the wrong kind, an unknown hold, runs that
+        are not :class:`ControllerRun` or share a name, a reference run that is not among them,
+        or a time step that does not fit the duration.
     """
 
     speed_m_s: float = PAPER_SPEED_M_S
@@ -143,12 +199,40 @@ class ExperimentConfig:
         return time_grid_samples(self.duration, self.dt, ExperimentError)
 
     def memory_estimate_bytes(self, runs: int | None = None) -> int:
-        """Peak memory the experiment will need (see :data:`MEMORY_BYTES_PER_SAMPLE_PER_RUN`)."""
+        """Peak memory the experiment will need (see :data:`MEMORY_BYTES_PER_SAMPLE_PER_RUN`).
+
+        Parameters
+        ----------
+        runs : int or None, optional
+            The number of runs simulated. Default ``None``: those of :attr:`runs`.
+
+        Returns
+        -------
+        int
+            The estimate, bytes.
+        """
         count = len(self.runs) if runs is None else runs
         return int(MEMORY_BASE_BYTES + MEMORY_BYTES_PER_SAMPLE_PER_RUN * self.samples * count)
 
     def check_memory(self, runs: int | None = None) -> int:
-        """The estimate, or :class:`~railcar.errors.ExperimentError` when it exceeds what is available."""
+        """The estimate, or :class:`~railcar.errors.ExperimentError` when it exceeds what is available.
+
+        Parameters
+        ----------
+        runs : int or None, optional
+            The number of runs simulated. Default ``None``: those of :attr:`runs`.
+
+        Returns
+        -------
+        int
+            The estimate of :meth:`memory_estimate_bytes`, bytes.
+
+        Raises
+        ------
+        railcar.errors.ExperimentError
+            The estimate exceeds the share of the available memory a study may use
+            (:func:`railcar.memory.check_fits`).
+        """
         estimate = self.memory_estimate_bytes(runs)
         check_fits(estimate, f"this experiment needs {self.samples} samples of {self.dt:g} s in "
                    f"{len(self.runs) if runs is None else runs} runs", ExperimentError,
@@ -158,7 +242,33 @@ class ExperimentConfig:
 
 @dataclass(frozen=True)
 class ExperimentResult:
-    """Everything one run of the experiment computed, keyed by run name."""
+    """Everything one run of the experiment computed, keyed by run name.
+
+    Made by :func:`run_paper_experiment`.
+
+    Parameters
+    ----------
+    config : ExperimentConfig
+        The settings of the experiment.
+    vehicle : VehicleParameters
+        The vehicle.
+    time : numpy.ndarray of shape (N,)
+        The time grid, s.
+    disturbance : numpy.ndarray of shape (N, 4)
+        The scaled disturbance force on each wheelset (front first, delayed copies on the
+        others), N.
+    disturbance_scale : float
+        The factor on the unit-amplitude band-limited noise (N per unit-variance sample) that
+        gives the passive target, dimensionless.
+    controllers : dict of str to Controller
+        Each run's controller.
+    loops : dict of str to NamedSystem
+        Each run's closed loop with its design plant.
+    runs : dict of str to SimulationResult
+        Each run's simulated measured, control and performance outputs (SI).
+    metrics : dict of str to RunMetrics
+        Each run's metrics (:func:`railcar.evaluation.run_metrics`).
+    """
 
     config: ExperimentConfig
     vehicle: VehicleParameters
@@ -172,14 +282,37 @@ class ExperimentResult:
 
     @property
     def run_names(self) -> tuple[str, ...]:
+        """The runs' names, in the order they were simulated."""
         return tuple(self.runs)
 
     def ratios(self, run: str) -> dict[str, float]:
-        """Metrics of a run divided by those of the reference run."""
+        """Metrics of a run divided by those of the reference run.
+
+        Parameters
+        ----------
+        run : str
+            The run's name, one of :attr:`run_names`.
+
+        Returns
+        -------
+        dict of str to float
+            Metric name to the ratio, dimensionless (:func:`railcar.evaluation.ratios`).
+        """
         return ratios(self.metrics[run], self.metrics[self.config.reference_run])
 
     def closed_loop_spectral_abscissa(self, run: str) -> float:
-        """Largest real part of the poles of a run's closed loop, 1/s."""
+        """Largest real part of the poles of a run's closed loop, 1/s.
+
+        Parameters
+        ----------
+        run : str
+            The run's name, one of :attr:`run_names`.
+
+        Returns
+        -------
+        float
+            The spectral abscissa, 1/s (negative: stable).
+        """
         return self.loops[run].spectral_abscissa
 
     def to_dict(self) -> dict[str, Any]:
@@ -230,7 +363,32 @@ def simulate_controllers(controllers: Mapping[str, Controller], time: np.ndarray
                          hold: str = "foh", progress: Progress | None = None
                          ) -> tuple[dict[str, NamedSystem], dict[str, SimulationResult]]:
     """Each controller's closed loop (with its design plant) and its response to the disturbance forces;
-    ``progress(1)`` after each."""
+    ``progress(1)`` after each.
+
+    Parameters
+    ----------
+    controllers : mapping of str to Controller
+        Run name to its designed controller.
+    time : numpy.ndarray of shape (N,)
+        The time grid, s.
+    disturbance : numpy.ndarray of shape (N, 4)
+        The disturbance force on each wheelset, N.
+    hold : str, optional
+        The disturbance's input hold in the exact discretisation (``"foh"`` or ``"zoh"``).
+        Default ``"foh"``.
+    progress : callable or None, optional
+        Called with 1 after each run. Default ``None``: no progress.
+
+    Returns
+    -------
+    tuple of (dict of str to NamedSystem, dict of str to SimulationResult)
+        Each run's closed loop, and its simulated measured, control and performance outputs (SI).
+
+    Raises
+    ------
+    railcar.errors.SimulationError
+        A time grid, disturbance or hold the simulation refuses.
+    """
     loops, runs = {}, {}
     for run, controller in controllers.items():
         loops[run] = controller.closed_loop()
@@ -241,7 +399,18 @@ def simulate_controllers(controllers: Mapping[str, Controller], time: np.ndarray
 
 
 def experiment_steps(config: ExperimentConfig) -> int:
-    """The steps ``run_paper_experiment`` reports to its ``progress``: a design and a simulation per run."""
+    """The steps ``run_paper_experiment`` reports to its ``progress``: a design and a simulation per run.
+
+    Parameters
+    ----------
+    config : ExperimentConfig
+        The experiment's settings.
+
+    Returns
+    -------
+    int
+        ``2 * len(config.runs)``.
+    """
     return 2 * len(config.runs)
 
 
@@ -252,6 +421,37 @@ def run_paper_experiment(vehicle: VehicleParameters, config: ExperimentConfig | 
     of run name to a designed controller, which replaces ``config.runs``) and simulate them all.
 
     ``progress(n)``, when given, is called as the work advances (:func:`experiment_steps` in all).
+
+    Parameters
+    ----------
+    vehicle : VehicleParameters
+        The vehicle; its passive car must be stable at ``config.speed_m_s``.
+    config : ExperimentConfig or None, optional
+        The settings. Default ``None``: ``ExperimentConfig()``, the paper's.
+    controllers : mapping of str to Controller or None, optional
+        Run name to a designed controller, replacing ``config.runs``; it must hold
+        ``config.reference_run``. Default ``None``: design ``config.runs``.
+    progress : callable or None, optional
+        Called with the number of steps done as the work advances. Default ``None``.
+
+    Returns
+    -------
+    ExperimentResult
+        The time grid (s), the scaled disturbance (N), and per run the controller, closed loop,
+        simulation and metrics.
+
+    Raises
+    ------
+    railcar.errors.ParameterError
+        ``vehicle`` that is not a :class:`~railcar.vehicle.parameters.VehicleParameters`.
+    railcar.errors.ExperimentError
+        A ``config`` that is not an :class:`ExperimentConfig`, ``controllers`` that is not a
+        mapping of run names to controllers or lacks the reference run, a ``progress`` that
+        cannot be called, an experiment too large for the memory, or a passive car that is not
+        stable at the speed (the disturbance cannot be scaled).
+    railcar.errors.DesignError
+        A run's design that fails (for example an
+        :class:`~railcar.errors.AssumptionError` of Theorem 1).
     """
     check_vehicle(vehicle)
     if config is None:
@@ -310,7 +510,21 @@ def run_paper_experiment(vehicle: VehicleParameters, config: ExperimentConfig | 
 # --------------------------------------------------------------------------- the paper's claims
 @dataclass(frozen=True)
 class Claim:
-    """One statement of the paper, what railcar found, and whether the two agree."""
+    """One statement of the paper, what railcar found, and whether the two agree.
+
+    Parameters
+    ----------
+    claim : str
+        The statement, in words.
+    paper : str
+        What the paper says (a value with its unit, or ``"yes"``).
+    railcar : str
+        What railcar found, with its unit.
+    agrees : bool
+        Whether the two agree (``note`` states the criterion when it is not a plain comparison).
+    note : str, optional
+        Appended to the verdict as written (start it with a space or a colon). Default ``""``.
+    """
 
     claim: str
     paper: str
@@ -320,9 +534,17 @@ class Claim:
 
     @property
     def verdict(self) -> str:
+        """``agrees`` or ``**does not agree**`` (markdown bold), followed by ``note``."""
         return ("agrees" if self.agrees else "**does not agree**") + self.note
 
     def to_dict(self) -> dict[str, Any]:
+        """The claim as JSON-ready data.
+
+        Returns
+        -------
+        dict
+            ``claim``, ``paper``, ``railcar``, ``agrees`` and ``note``.
+        """
         return {"claim": self.claim, "paper": self.paper, "railcar": self.railcar, "agrees": self.agrees,
                 "note": self.note}
 
@@ -333,7 +555,24 @@ CLAIM_RUNS = ("open_loop", "colocated", "non_colocated")
 
 def paper_claims(result: ExperimentResult) -> list[Claim]:
     """The paper's claims checked against the runs ``open_loop``, ``colocated`` and ``non_colocated``
-    (empty when the experiment does not have them)."""
+    (empty when the experiment does not have them).
+
+    The claims: the open-loop peak displacement (5 mm) and car body acceleration (about
+    0.3 m/s^2), both controllers well below open loop, the colocated design better than the
+    non-colocated in displacement, lateral, yaw and roll acceleration, and the control force
+    shaped like minus the disturbance; a claim's note states its criterion where it is not a plain
+    comparison.
+
+    Parameters
+    ----------
+    result : ExperimentResult
+        What :func:`run_paper_experiment` returns.
+
+    Returns
+    -------
+    list of Claim
+        The claims checked, or an empty list.
+    """
     if not set(CLAIM_RUNS) <= set(result.run_names):
         return []
     m = {run: result.metrics[run] for run in CLAIM_RUNS}

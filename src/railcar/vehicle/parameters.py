@@ -59,6 +59,21 @@ class ParameterSpec:
     passenger car's value lies in, wide around the published sets of ``docs/references.md``
     (Manchester benchmark vehicle 1, the high-speed cars of section 1.2 and 1.3, the Cooperrider
     car): outside it the value is accepted with a :class:`~railcar.errors.PlausibilityWarning`.
+
+    Parameters
+    ----------
+    name : str
+        The parameter's symbol, as a field of :class:`VehicleParameters` (``M_c``, ``K_by``, ...).
+    unit : str
+        Its SI unit, exactly as a TOML file must state it (``"kg"``, ``"N s/m"``; ``"1"`` for a
+        dimensionless value).
+    rule : str
+        What the value must satisfy: ``"positive"``, ``"non_negative"`` or ``"any_finite"``; a value
+        that breaks it is a :class:`~railcar.errors.ParameterError`.
+    description : str
+        The parameter's meaning, quoted in error messages and in written TOML files.
+    plausible : tuple of (float, float)
+        The lowest and highest plausible value of a passenger car, in ``unit``.
     """
 
     name: str
@@ -235,10 +250,141 @@ def _warn_if_implausible(name: str, value: float) -> None:
 class VehicleParameters:
     """One complete vehicle: the symbols of the paper's Table 2 in SI units.
 
-    Construct with keyword arguments (every parameter is required) or with
+    Construct with keyword arguments (every parameter of Table 2 is required; ``F_u``, ``h_f`` and
+    the optional suspension elements of :data:`OPTIONAL_ELEMENTS` may be left out) or with
     :meth:`default`, :meth:`bundled`, :meth:`from_toml` or :meth:`from_mapping`.
     Construction validates every value and the geometry; an invalid set raises
-    :class:`~railcar.errors.ParameterError` naming the key and the value.
+    :class:`~railcar.errors.ParameterError` naming the key and the value. Units, rules and
+    plausible ranges are those of :data:`PARAMETER_SPECS`; stiffness and damping values are per
+    element, as the module docstring says.
+
+    Parameters
+    ----------
+    M_c : float
+        Car body mass, kg.
+    M_b : float
+        Bogie frame mass (the paper's ``M``), kg.
+    M_a : float
+        Wheelset mass, kg.
+    J_xc : float
+        Car body roll inertia, kg m^2.
+    J_zc : float
+        Car body yaw inertia, kg m^2.
+    J_xb : float
+        Bogie frame roll inertia (the paper's ``J_x``), kg m^2.
+    J_zb : float
+        Bogie frame yaw inertia (the paper's ``J_z``), kg m^2.
+    J_s : float
+        Wheelset yaw inertia, kg m^2.
+    K_x : float
+        Primary longitudinal stiffness, per axle box, N/m.
+    K_y : float
+        Primary lateral stiffness, per axle box, N/m.
+    K_z : float
+        Primary vertical stiffness, per axle box, N/m.
+    C_x : float
+        Primary longitudinal damping, per axle box, N s/m.
+    C_y : float
+        Primary lateral damping, per axle box, N s/m.
+    C_z : float
+        Primary vertical damping, per axle box, N s/m.
+    K_bx : float
+        Secondary longitudinal stiffness, per spring (two per bogie), N/m.
+    K_by : float
+        Secondary lateral stiffness, per spring (four per bogie), N/m.
+    K_bz : float
+        Secondary vertical stiffness, per spring (four per bogie), N/m.
+    C_bx : float
+        Secondary longitudinal (yaw) damping, per damper (two per bogie), N s/m.
+    C_by : float
+        Secondary lateral damping, per damper (four per bogie), N s/m.
+    C_bz : float
+        Secondary vertical damping, per damper (four per bogie), N s/m.
+    r : float
+        Wheel rolling radius, m.
+    gamma : float
+        Equivalent conicity, dimensionless.
+    f_11 : float
+        Longitudinal Kalker creep coefficient, per wheel, N.
+    f_22 : float
+        Lateral Kalker creep coefficient, per wheel, N (the paper's model is
+        ``f_11 = f_22 = F_0``).
+    h_1 : float
+        Height of the car body CG above the secondary springs, m.
+    h_2 : float
+        Height of the secondary springs above the bogie CG, m.
+    h_3 : float
+        Height of the car body CG above the secondary lateral dampers, m.
+    h_4 : float
+        Height of the secondary lateral dampers above the bogie CG, m.
+    h_5 : float
+        Height of the bogie CG above the primary suspension (axle level), m.
+    d_1 : float
+        Half lateral spacing of the primary springs (vertical and longitudinal), m.
+    d_2 : float
+        Half lateral spacing of the primary dampers (vertical and longitudinal), m.
+    d_3 : float
+        Half lateral spacing of the secondary vertical springs, m.
+    d_4 : float
+        Half lateral spacing of the secondary vertical dampers, m.
+    d_5 : float
+        Half lateral spacing of the secondary longitudinal springs and dampers, m.
+    a : float
+        Half longitudinal spacing of the secondary lateral springs on a bogie, m; must be smaller
+        than ``L``.
+    s : float
+        Half distance between the wheel-rail contact points, m.
+    l : float
+        Half wheelbase of a bogie, m; must be smaller than ``L``.
+    L : float
+        Half distance between the bogie centres, m.
+    g : float
+        Gravitational acceleration, m/s^2.
+    F_u : float or None, optional
+        Gravitational lateral stiffness, per wheelset, N/m. Default ``None``: derived as
+        ``W gamma / s`` with the axle load ``W`` of :meth:`axle_load` (:attr:`F_u_derived`).
+    h_f : float or None, optional
+        Height of the car floor above the car body CG, negative below it, m. Default ``None``:
+        0, the floor points at the CG height (:attr:`floor_height_given` is then false).
+    d_6 : float or None, optional
+        Half lateral spacing of the yaw dampers, their lever arm, m. Default ``None``: ``d_5``
+        (:attr:`yaw_damper_arm`).
+    K_bx_series : float or None, optional
+        Series (bush) stiffness of each yaw damper, a Maxwell element, N/m. Default ``None``:
+        rigidly attached (the paper's model).
+    F_bx_blowoff : float or None, optional
+        Yaw damper blow-off force, where its second stage begins (nonlinear car only), N.
+        Default ``None``: single-stage; given together with ``C_bx_blowoff`` or not at all.
+    C_bx_blowoff : float or None, optional
+        Yaw damper damping above its blow-off force (nonlinear car only), N s/m. Default ``None``.
+    K_by_series : float or None, optional
+        Series (bush) stiffness of each secondary lateral damper, a Maxwell element, N/m.
+        Default ``None``: rigidly attached (the paper's model).
+    F_by_blowoff : float or None, optional
+        Secondary lateral damper blow-off force (nonlinear car only), N. Default ``None``:
+        single-stage; given together with ``C_by_blowoff`` or not at all.
+    C_by_blowoff : float or None, optional
+        Secondary lateral damper damping above its blow-off force (nonlinear car only), N s/m.
+        Default ``None``.
+    name : str, optional
+        The vehicle's name, shown in reports and file names. Default ``"custom"``.
+    description : str, optional
+        A free-text description. Default ``""``.
+    sources : mapping of str to str, optional
+        Parameter name to where its value comes from; the sources of the values not given
+        (``h_f``, the optional elements, a derived ``F_u``) are added. Default empty.
+    user_set : tuple of str, optional
+        The parameters set by :meth:`replace` after the vehicle was read. Default ``()``.
+    contact : ContactParameters, optional
+        The wheel-rail contact of the nonlinear car (the linear model does not read it).
+        Default :class:`~railcar.vehicle.contact.ContactParameters` with its defaults.
+
+    Raises
+    ------
+    railcar.errors.ParameterError
+        A value that is not a finite real number or breaks its rule (:data:`PARAMETER_SPECS`),
+        a blow-off force without its second-stage damping or the reverse, or an impossible
+        geometry (``l >= L`` or ``a >= L``).
     """
 
     M_c: float
@@ -366,8 +512,33 @@ class VehicleParameters:
     def from_mapping(cls, values: Mapping[str, Any], *, name: str = "custom",
                      description: str = "", sources: Mapping[str, str] | None = None,
                      contact: ContactParameters | None = None) -> VehicleParameters:
-        """Build from a mapping of parameter name to number, checking for unknown and missing keys
-        (``contact``: the wheel-rail contact of the nonlinear car, default its defaults)."""
+        """Build from a mapping of parameter name to number, checking for unknown and missing keys.
+
+        Parameters
+        ----------
+        values : mapping of str to float
+            Parameter name to value, in the SI unit of :data:`PARAMETER_SPECS`; every parameter
+            is required except those of :data:`OPTIONAL` (``F_u``, ``h_f``, the optional elements).
+        name : str, optional
+            The vehicle's name. Default ``"custom"``.
+        description : str, optional
+            A free-text description. Default ``""``.
+        sources : mapping of str to str or None, optional
+            Parameter name to where its value comes from. Default ``None``: none recorded.
+        contact : ContactParameters or None, optional
+            The wheel-rail contact of the nonlinear car. Default ``None``: its defaults.
+
+        Returns
+        -------
+        VehicleParameters
+            The validated vehicle.
+
+        Raises
+        ------
+        railcar.errors.ParameterError
+            A key that is not a parameter name (the closest one is suggested), a required
+            parameter that is missing, or any invalid value or geometry (see the class).
+        """
         _check_known(values)
         missing = [spec.name for spec in PARAMETER_SPECS if spec.name not in values and spec.name not in OPTIONAL]
         if missing:
@@ -381,7 +552,26 @@ class VehicleParameters:
 
     @classmethod
     def from_toml(cls, path: str | os.PathLike[str]) -> VehicleParameters:
-        """Read a vehicle from a TOML file (see the module docstring for the format)."""
+        """Read a vehicle from a TOML file (see the module docstring for the format).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The TOML parameter file (UTF-8 text).
+
+        Returns
+        -------
+        VehicleParameters
+            The validated vehicle, named by the file's ``[vehicle]`` table or else by the file's
+            stem.
+
+        Raises
+        ------
+        railcar.errors.ParameterError
+            ``path`` that is not a str or path (a bytes path, an empty name), a folder, a file that
+            does not exist, cannot be read or is not UTF-8, or any problem of the text
+            (:meth:`from_toml_string`).
+        """
         path = Path(_source_path(path, "a parameter file is named by its path (a str or os.PathLike)"))
         if path.is_dir():
             raise ParameterError(f"cannot read parameter file {str(path)!r}: it is a folder, not a TOML file",
@@ -401,7 +591,29 @@ class VehicleParameters:
 
     @classmethod
     def from_toml_string(cls, text: str, *, origin: str = "<string>") -> VehicleParameters:
-        """Parse a vehicle from TOML text; ``origin`` names the source in error messages."""
+        """Parse a vehicle from TOML text (see the module docstring for the format).
+
+        Parameters
+        ----------
+        text : str
+            The TOML document: a ``[vehicle]`` table, a ``[parameters]`` table and an optional
+            ``[contact]`` table.
+        origin : str, optional
+            Names the source in error messages, and is the vehicle's name (its stem) when the
+            ``[vehicle]`` table gives none. Default ``"<string>"``.
+
+        Returns
+        -------
+        VehicleParameters
+            The validated vehicle.
+
+        Raises
+        ------
+        railcar.errors.ParameterError
+            Text that is not valid TOML, an unknown table or ``[vehicle]`` key, a missing
+            ``[parameters]`` table, an entry whose stated unit is not the SI unit, an invalid
+            ``[contact]`` table, or any problem of :meth:`from_mapping`.
+        """
         try:
             document = tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:
@@ -433,7 +645,23 @@ class VehicleParameters:
 
     @classmethod
     def bundled(cls, name: str) -> VehicleParameters:
-        """One of the vehicles shipped with railcar (see :func:`bundled_vehicle_names`)."""
+        """One of the vehicles shipped with railcar (see :func:`bundled_vehicle_names`).
+
+        Parameters
+        ----------
+        name : str
+            The bundled vehicle's name, such as ``"manchester_c0"``.
+
+        Returns
+        -------
+        VehicleParameters
+            The validated vehicle read from its bundled TOML file.
+
+        Raises
+        ------
+        railcar.errors.ParameterError
+            ``name`` is not a bundled vehicle (the message lists those available).
+        """
         names = bundled_vehicle_names()
         if name not in names:
             raise ParameterError(f"unknown bundled vehicle {name!r} (available: {', '.join(names)})",
@@ -443,7 +671,13 @@ class VehicleParameters:
 
     @classmethod
     def default(cls) -> VehicleParameters:
-        """The default vehicle: a Manchester-benchmark-based passenger car (see its TOML file)."""
+        """The default vehicle: a Manchester-benchmark-based passenger car (see its TOML file).
+
+        Returns
+        -------
+        VehicleParameters
+            The bundled vehicle named by :data:`DEFAULT_VEHICLE`.
+        """
         return cls.bundled(DEFAULT_VEHICLE)
 
     # ----------------------------------------------------------------- derived vehicles
@@ -453,6 +687,22 @@ class VehicleParameters:
         The copy says it is modified: its name gains ``-modified``, :attr:`user_set` lists every
         value set this way, and their sources say so (with the value they replace). A derived
         ``F_u`` (``W gamma / s``) is derived again from the new values unless ``F_u`` is given.
+
+        Parameters
+        ----------
+        **changes : float
+            Parameter name to its new value, in the SI unit of :data:`PARAMETER_SPECS`.
+
+        Returns
+        -------
+        VehicleParameters
+            The modified copy; this vehicle is unchanged.
+
+        Raises
+        ------
+        railcar.errors.ParameterError
+            A key that is not a parameter name, or a new value or geometry that is invalid (see
+            the class).
         """
         _check_known(changes)
         sources = dict(self.sources)
@@ -472,17 +722,39 @@ class VehicleParameters:
         return dataclasses.replace(self, **changes, name=name, sources=sources, user_set=user_set)
 
     def as_dict(self) -> dict[str, float | None]:
-        """Parameter name to SI value, in the order of :data:`PARAMETER_SPECS` (``None``: an optional
-        element that is not given, :data:`OPTIONAL_ELEMENTS`)."""
+        """Parameter name to SI value, in the order of :data:`PARAMETER_SPECS`.
+
+        Returns
+        -------
+        dict of str to float or None
+            Each parameter's value in its SI unit; ``None`` for an optional element that is not
+            given (:data:`OPTIONAL_ELEMENTS`).
+        """
         return {name: getattr(self, name) for name in PARAMETER_NAMES}
 
     def axle_load(self) -> float:
-        """Static vertical load on one wheelset, W = (M_c / 4 + M_b / 2 + M_a) g, in N."""
+        """Static vertical load on one wheelset, ``W = (M_c / 4 + M_b / 2 + M_a) g``.
+
+        Returns
+        -------
+        float
+            The axle load ``W``, N.
+        """
         return (self.M_c / 4.0 + self.M_b / 2.0 + self.M_a) * self.g
 
     # ----------------------------------------------------------------- output
     def to_toml_string(self) -> str:
-        """The vehicle as TOML text, each value with its unit and (when known) its source."""
+        """The vehicle as TOML text, each value with its unit and (when known) its source.
+
+        A derived ``F_u``, a floor height and optional elements that are not given are written as
+        comments, so that :meth:`from_toml_string` derives or leaves them out again; the
+        ``[contact]`` table is written only when it differs from the defaults.
+
+        Returns
+        -------
+        str
+            The TOML document, ending with a newline.
+        """
         lines = ["[vehicle]", f"name = {_toml_string(self.name)}",
                  f"description = {_toml_string(self.description)}", "", "[parameters]"]
         for spec in PARAMETER_SPECS:
@@ -505,7 +777,18 @@ class VehicleParameters:
         return "\n".join(lines) + "\n"
 
     def to_toml(self, path: str | os.PathLike[str]) -> None:
-        """Write the vehicle to a TOML file, completely or not at all (``-``: standard output)."""
+        """Write the vehicle to a TOML file, completely or not at all (``-``: standard output).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The file to write (:meth:`to_toml_string`'s text), or ``"-"`` for standard output.
+
+        Raises
+        ------
+        railcar.errors.ExportError
+            ``path`` is a folder, its folder does not exist, or it cannot be written.
+        """
         write_text(Path(path), self.to_toml_string())
 
 
@@ -529,7 +812,13 @@ DEFAULT_VEHICLE = "manchester_c0"
 
 
 def bundled_vehicle_names() -> list[str]:
-    """Names of the vehicles shipped with railcar, for :meth:`VehicleParameters.bundled`."""
+    """Names of the vehicles shipped with railcar, for :meth:`VehicleParameters.bundled`.
+
+    Returns
+    -------
+    list of str
+        The bundled vehicles' names, sorted.
+    """
     folder = resources.files("railcar.vehicle.data")
     return sorted(item.name[:-5] for item in folder.iterdir() if item.name.endswith(".toml"))
 
@@ -546,7 +835,28 @@ def _source_path(source: object, what: str) -> str:
 
 
 def load_vehicle(source: str | os.PathLike[str] | None = None) -> VehicleParameters:
-    """The default vehicle (``None``), a bundled one by name, or a TOML file by path."""
+    """The default vehicle (``None``), a bundled one by name, or a TOML file by path.
+
+    A name of :func:`bundled_vehicle_names` is read as the bundled vehicle unless a file of that
+    name exists.
+
+    Parameters
+    ----------
+    source : str or os.PathLike or None, optional
+        A bundled vehicle's name or the path of a TOML parameter file. Default ``None``: the
+        default vehicle (:meth:`VehicleParameters.default`).
+
+    Returns
+    -------
+    VehicleParameters
+        The validated vehicle.
+
+    Raises
+    ------
+    railcar.errors.ParameterError
+        ``source`` that is neither a str nor a path (a bytes path, an empty name), or any
+        problem of :meth:`VehicleParameters.from_toml` reading the file.
+    """
     if source is None:
         return VehicleParameters.default()
     text = _source_path(source, f"a vehicle is the name of a bundled one ({', '.join(bundled_vehicle_names())}) or "

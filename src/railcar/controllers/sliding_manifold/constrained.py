@@ -127,7 +127,42 @@ class ConstrainedSlidingController(SlidingManifoldController):
 @dataclass
 class ConstrainedSlidingDesigner:
     """The constrained search of the module docstring; ``actuator`` (``None``: ideal) and
-    ``implementation`` are the hardware it designs for."""
+    ``implementation`` are the hardware it designs for.
+
+    Parameters
+    ----------
+    actuator : Actuator or None, optional
+        The actuator the plant is designed with (:class:`~railcar.dynamics.actuator.Actuator`, its
+        defaults by default); ``None``: the ideal force. Not added to a plant that already has one.
+    implementation : DigitalImplementation, optional
+        The digital implementation every candidate's sampled loop is checked with (rate, delay,
+        discretisation, sensor noise, force limit); default ``DigitalImplementation()``.
+    noise_force_limit_n : float, optional
+        The largest rms force, N, the sensor noise alone may cause on any actuator; default 1 kN (a
+        tenth of the default force limit).
+    nu_extra : tuple of int, optional
+        The controller orders searched, as ``nu - rho`` (each 0 or more); default ``(0, 1, 2)``.
+    eps_grid_s : tuple of float, optional
+        The eps searched, s (each positive); default 15 values from 1e-4 to 0.3 s, logarithmic.
+    sliding_poles : tuple of float, optional
+        The sliding poles searched, rad/s, each repeated ``rho`` times; default ``(-2, -5, -10, -20)``.
+    design_track : TrackDesign or None, optional
+        The track the search is for (:class:`~railcar.controllers.track_design.TrackDesign`);
+        ``None`` (the default): the paper's force disturbance.
+    robust_cars : int, optional
+        How many seeded uncertain cars every candidate must also be stable on, sampled (0 or more);
+        default 0.
+
+    Raises
+    ------
+    DesignError
+        When ``actuator`` is not an :class:`~railcar.dynamics.actuator.Actuator` or ``None``,
+        ``implementation`` not a :class:`~railcar.controllers.DigitalImplementation`,
+        ``noise_force_limit_n`` not a finite positive number, a grid empty or not a sequence of
+        numbers of its kind (``nu_extra`` integers of at least 0, ``eps_grid_s`` positive,
+        ``sliding_poles`` finite), ``design_track`` not a ``TrackDesign`` or ``None``, or
+        ``robust_cars`` not an integer of at least 0.
+    """
 
     name: ClassVar[str] = "sliding-manifold-constrained"
 
@@ -207,6 +242,29 @@ class ConstrainedSlidingDesigner:
         return cost
 
     def design(self, plant: Plant) -> ConstrainedSlidingController:
+        """The best candidate of the search on ``plant`` (module docstring).
+
+        Parameters
+        ----------
+        plant : Plant
+            A :class:`~railcar.dynamics.RailcarPlant`, SI units; ``actuator`` is added to it unless
+            it has one already.
+
+        Returns
+        -------
+        ConstrainedSlidingController
+            The chosen sliding-manifold law; its ``search`` holds the summary, the chosen cost
+            (``chosen_displacement_rms_ratio``) and every candidate with its figures.
+
+        Raises
+        ------
+        DesignError
+            When ``plant`` is not a ``RailcarPlant``, the paper's design cannot be made on it at all
+            (for example no uniform relative degree), or, with ``design_track``, there is no force
+            budget or the passive car is unstable on the track's design model.
+        NoFeasibleDesignError
+            When no candidate meets the constraints; it holds every candidate with its figures.
+        """
         if not isinstance(plant, RailcarPlant):
             raise DesignError(f"the constrained sliding-manifold design needs a RailcarPlant (railcar.build_plant("
                               f"vehicle, speed_m_s)), got {shown(plant)}")

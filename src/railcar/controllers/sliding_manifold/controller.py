@@ -55,6 +55,46 @@ class SlidingManifoldController:
 
     As a :class:`~railcar.controllers.Controller`, its input is the measured output y (the law
     acts on ``sigma = -y``, equation (5) with ``eta = 0``) and its output the actuator forces u.
+
+    Made by :meth:`SlidingManifoldDesigner.design
+    <railcar.controllers.sliding_manifold.designer.SlidingManifoldDesigner.design>`;
+    the fields are not checked here. ``r`` below is the number of channels (inputs = outputs).
+
+    Parameters
+    ----------
+    plant : Plant
+        The plant the controller was designed for, SI units.
+    rho : int
+        The design relative degree.
+    nu : int
+        The controller order per channel, ``nu >= rho``.
+    eps : float
+        The singular-perturbation parameter, s (the time scale of the fast variable ``p = eps s``).
+    H_rho : numpy.ndarray of shape (r, r)
+        The first non-zero Markov parameter ``C A^(rho-1) B`` of the plant, SI units of the signals
+        (output unit per N s^rho).
+    D : numpy.ndarray of shape (nu + 1, r, r)
+        ``D_0 .. D_nu``, the coefficients of the boundary-layer polynomial in ``p`` (condition (10)).
+    N_bar : numpy.ndarray of shape (rho, r, r)
+        ``N_bar_0 .. N_bar_(rho-1)``, the coefficients of the sliding polynomial (condition (14)).
+    N : numpy.ndarray of shape (rho + 1, r, r)
+        ``N_0 .. N_rho`` of the numerator ``N(s)``, ``N_rho = D_0 H_rho^-1``, ``N_k = N_rho N_bar_k``
+        (SI units of the signals).
+    W : numpy.ndarray of shape (r, r)
+        The Hurwitz matrix of equation (5), 1/s.
+    assumptions : AssumptionReport
+        The checks of Theorem 1's assumptions (and of the closed loop on the true plant).
+    warnings : tuple of str, optional
+        The failures a design told to proceed passed over; default none.
+    plant_zeros : numpy.ndarray, optional
+        The plant's invariant zeros, 1/s, complex; default none.
+    lower_markov_norms : tuple of float, optional
+        ``||H_k||`` for ``k = 1 .. rho - 1`` (SI units of the signals); default none.
+    scan : EpsScan or None, optional
+        The eps scan, when it has been made (:attr:`eps_scan` makes it on first use); default ``None``.
+    search : dict or None, optional
+        The record of a constrained search that chose this design (plain data, exported as ``search``);
+        default ``None``.
     """
 
     name: ClassVar[str] = "sliding-manifold"
@@ -78,6 +118,7 @@ class SlidingManifoldController:
     # ------------------------------------------------------------------ the Controller interface
     @property
     def sensor_layout(self) -> str:
+        """The design plant's sensor layout name (``plant.layout``)."""
         return self.plant.layout
 
     @cached_property
@@ -86,13 +127,42 @@ class SlidingManifoldController:
         return self.sigma_realization.negated_input()
 
     def frequency_response(self, s: complex) -> np.ndarray:
-        """``K(s) = -D(eps s)^-1 N(s)`` by direct evaluation of the fraction (15): accurate where any
-        state-space form would cancel its ``O(eps^-nu)`` feedthrough."""
+        """``K(s) = -D(eps s)^-1 N(s)`` by direct evaluation of the fraction (15).
+
+        Accurate where any state-space form would cancel its ``O(eps^-nu)`` feedthrough.
+
+        Parameters
+        ----------
+        s : complex
+            The Laplace variable, rad/s (``1j * omega`` on the imaginary axis).
+
+        Returns
+        -------
+        numpy.ndarray of shape (r, r)
+            ``K(s)`` from y to u, complex: N per unit of each measured output.
+        """
         return -self.fraction(s)
 
     def closed_loop(self, plant: Plant | None = None) -> NamedSystem:
         """The loop with ``plant`` (default: the design plant) in the eps-robust coordinates of
-        :func:`~railcar.controllers.sliding_manifold.loop.equivalent_closed_loop`."""
+        :func:`~railcar.controllers.sliding_manifold.loop.equivalent_closed_loop`.
+
+        Parameters
+        ----------
+        plant : Plant or None, optional
+            A plant with the design plant's measured outputs and inputs; ``None`` (the default) for
+            the design plant.
+
+        Returns
+        -------
+        NamedSystem
+            The closed loop of ``plant`` with ``D(eps s)^-1 N(s)`` acting on ``sigma = -y``.
+
+        Raises
+        ------
+        InterconnectionError
+            When ``plant`` is not a plant or does not measure and actuate the design plant's signals.
+        """
         plant = self.plant if plant is None else check_plant_fits(self, plant)
         return equivalent_closed_loop(plant.system, self.D, self.N, self.eps)
 
@@ -134,6 +204,7 @@ class SlidingManifoldController:
     # ------------------------------------------------------------------ sizes
     @property
     def n_channels(self) -> int:
+        """The number of channels ``r`` (inputs, equal to the measured outputs)."""
         return self.D.shape[1]
 
     @property
@@ -156,7 +227,19 @@ class SlidingManifoldController:
 
     def realization_error(self, frequencies: np.ndarray = REALIZATION_CHECK_FREQUENCIES) -> float:
         """Largest relative 2-norm difference between :attr:`sigma_realization` and direct evaluation of
-        :attr:`fraction` over ``frequencies`` (rad/s)."""
+        :attr:`fraction` over ``frequencies`` (rad/s).
+
+        Parameters
+        ----------
+        frequencies : numpy.ndarray, optional
+            The angular frequencies checked, rad/s (positive); default
+            :data:`REALIZATION_CHECK_FREQUENCIES` (50 from 0.01 to 10^4 rad/s).
+
+        Returns
+        -------
+        float
+            ``max ||R(jw) - C(jw)||_2 / ||C(jw)||_2`` over ``frequencies``, dimensionless.
+        """
         realization, fraction = self.sigma_realization, self.fraction
         return max(float(np.linalg.norm(realization.frequency_response(1j * w) - fraction(1j * w), 2)
                          / np.linalg.norm(fraction(1j * w), 2)) for w in frequencies)
@@ -164,7 +247,7 @@ class SlidingManifoldController:
     # ------------------------------------------------------------------ closed loop
     @cached_property
     def closed_loop_poles(self) -> np.ndarray:
-        """Closed-loop poles on the design plant, from the eps-robust equivalent form, sorted by magnitude."""
+        """Closed-loop poles on the design plant (1/s), from the eps-robust equivalent form, sorted by magnitude."""
         A, B, C, _ = balance_state_space(self.plant.A, self.plant.B, self.plant.C)
         poles = np.linalg.eigvals(equivalent_closed_loop_matrix(A, B, C, self.D, self.N, self.eps))
         return poles[np.argsort(np.abs(poles))]
@@ -176,6 +259,7 @@ class SlidingManifoldController:
 
     @property
     def closed_loop_stable(self) -> bool:
+        """Whether the closed loop on the design plant is stable (spectral abscissa below 0 1/s)."""
         return self.closed_loop_spectral_abscissa < 0.0
 
     def split_poles(self) -> tuple[np.ndarray, np.ndarray]:
@@ -183,13 +267,20 @@ class SlidingManifoldController:
 
         As eps -> 0 the slow ones tend to :attr:`predicted_slow_poles` and the fast ones to
         :attr:`predicted_fast_poles`.
+
+        Returns
+        -------
+        slow : numpy.ndarray of shape (n,)
+            The ``n`` (plant order) poles of smallest magnitude, 1/s, complex.
+        fast : numpy.ndarray of shape (r nu,)
+            The others, 1/s, complex; both sorted by magnitude.
         """
         n = self.plant.A.shape[0]
         return self.closed_loop_poles[:n], self.closed_loop_poles[n:]
 
     @property
     def time_scale_separation(self) -> float:
-        """``min |fast pole| / max |slow pole|`` of the actual closed loop."""
+        """``min |fast pole| / max |slow pole|`` of the actual closed loop, dimensionless."""
         slow, fast = self.split_poles()
         return float(np.min(np.abs(fast)) / np.max(np.abs(slow)))
 
@@ -204,12 +295,12 @@ class SlidingManifoldController:
     # ------------------------------------------------------------------ the eps -> 0 limits
     @property
     def predicted_slow_poles(self) -> np.ndarray:
-        """The eps -> 0 limit of the slow closed-loop poles: roots of (14) and the plant's zeros."""
+        """The eps -> 0 limit of the slow closed-loop poles (1/s): roots of (14) and the plant's zeros."""
         return np.concatenate([self.sliding_roots, self.plant_zeros])
 
     @property
     def sliding_roots(self) -> np.ndarray:
-        """Roots of ``det(s^rho I + N_bar_(rho-1) s^(rho-1) + ... + N_bar_0)``, condition (14)."""
+        """Roots of ``det(s^rho I + N_bar_(rho-1) s^(rho-1) + ... + N_bar_0)``, condition (14), 1/s."""
         return determinant_roots(monic_stack(self.N_bar))
 
     @property
@@ -219,12 +310,12 @@ class SlidingManifoldController:
 
     @property
     def predicted_fast_poles(self) -> np.ndarray:
-        """The eps -> 0 limit of the fast closed-loop poles: boundary-layer roots / eps."""
+        """The eps -> 0 limit of the fast closed-loop poles (1/s): boundary-layer roots / eps."""
         return self.boundary_layer_roots / self.eps
 
     @property
     def neglected_markov(self) -> dict[int, float]:
-        """``k -> ||H_k|| (1 / eps)^(rho - k) / ||H_rho||`` for each non-zero lower Markov parameter."""
+        """``k -> ||H_k|| (1 / eps)^(rho - k) / ||H_rho||`` (dimensionless) for each non-zero lower Markov parameter."""
         scale = np.linalg.norm(self.H_rho, 2)
         return {k: float(norm / self.eps ** (self.rho - k) / scale)
                 for k, norm in enumerate(self.lower_markov_norms, start=1) if norm > 0}
@@ -239,18 +330,42 @@ class SlidingManifoldController:
                 and _is_diagonal(self.W, np.max(np.abs(self.W))))
 
     def with_eps(self, eps: float) -> SlidingManifoldController:
-        """The same design with another eps (all other matrices, and the eps scan, unchanged). A check of
-        the closed loop in :attr:`assumptions` (and its warning) is made again at the new eps: what the
-        design reports, and an export holds, is the loop of the eps it holds."""
+        """The same design with another eps (all other matrices, and the eps scan, unchanged).
+
+        A check of the closed loop in :attr:`assumptions` (and its warning) is made again at the new
+        eps: what the design reports, and an export holds, is the loop of the eps it holds.
+
+        Parameters
+        ----------
+        eps : float
+            The new singular-perturbation parameter, s.
+
+        Returns
+        -------
+        SlidingManifoldController
+            A copy at ``eps``.
+
+        Raises
+        ------
+        DesignError
+            When ``eps`` is not a finite positive number.
+        """
         moved = dataclasses.replace(self, eps=as_positive("eps", eps, "s", DesignError))
         if any(check.name == CLOSED_LOOP_CHECK for check in self.assumptions):
             return moved.with_closed_loop_check()
         return moved
 
     def with_closed_loop_check(self) -> SlidingManifoldController:
-        """The controller with the check of its closed loop on the true plant at its own eps in
-        :attr:`assumptions` (in place of any earlier one) and, when that loop is unstable, the warning
-        saying so in :attr:`warnings` (in place of any earlier one)."""
+        """The controller with the check of its closed loop on the true plant at its own eps.
+
+        The check goes in :attr:`assumptions` (in place of any earlier one) and, when that loop is
+        unstable, the warning saying so in :attr:`warnings` (in place of any earlier one).
+
+        Returns
+        -------
+        SlidingManifoldController
+            A copy with that check and warning (its closed-loop poles kept: the loop is the same).
+        """
         check = check_closed_loop(self.closed_loop_spectral_abscissa, self.eps)
         warnings = tuple(warning for warning in self.warnings if not warning.startswith(UNSTABLE_WARNING))
         if not check.passed:

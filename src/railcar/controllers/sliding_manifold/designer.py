@@ -77,6 +77,25 @@ def boundary_layer_roots(nu: int, kind: str = "repeated", bandwidth: float = 1.0
 
     ``repeated``: all at ``-bandwidth``; ``butterworth``: the Butterworth pattern of radius
     ``bandwidth``. The fast closed-loop poles tend to these roots divided by eps.
+
+    Parameters
+    ----------
+    nu : int
+        The degree (the controller order per channel).
+    kind : str, optional
+        ``"repeated"`` (the default) or ``"butterworth"`` (:data:`BOUNDARY_LAYERS`).
+    bandwidth : float, optional
+        The roots' radius in ``p = eps s``, dimensionless; default 1.
+
+    Returns
+    -------
+    numpy.ndarray of shape (nu,)
+        The roots, complex, in the fast variable ``p`` (dimensionless).
+
+    Raises
+    ------
+    DesignError
+        When ``bandwidth`` is not a finite positive number or ``kind`` is unknown.
     """
     bandwidth = as_positive("boundary-layer bandwidth", bandwidth, "", DesignError)
     if kind == "repeated":
@@ -100,31 +119,46 @@ class SlidingManifoldDesigner:
 
     Parameters
     ----------
-    nu:
-        Controller order per channel, ``nu >= rho``; default ``rho``.
-    rho:
-        Design relative degree; default the plant's. A larger value neglects lower Markov
-        parameters that are structurally non-zero but small (reported in
+    nu : int or None, optional
+        Controller order per channel, ``nu >= rho``; default (``None``) ``rho``.
+    rho : int or None, optional
+        Design relative degree, at least 1; default (``None``) the plant's. A larger value neglects
+        lower Markov parameters that are structurally non-zero but small (reported in
         ``neglected_markov``; the closed loop is still checked on the true plant).
-    boundary_layer:
+    boundary_layer : str, optional
         ``"butterworth"`` (default) or ``"repeated"`` roots for ``D_k = d_k I``; for the bogie
         layout the Butterworth pattern allows a larger eps_0.
-    boundary_layer_bandwidth:
-        Radius of those roots in the fast variable ``p = eps s``.
-    boundary_layer_coefficients:
-        Full matrices ``D_0 .. D_nu`` (shape ``(nu + 1, r, r)``) instead of the default.
-    sliding_poles:
-        ``rho`` roots of the sliding polynomial for ``N_bar_k = n_k I`` (rad/s); default
-        :data:`DEFAULT_SLIDING_POLE` repeated.
-    sliding_coefficients:
-        Full matrices ``N_bar_0 .. N_bar_(rho-1)`` (shape ``(rho, r, r)``) instead.
-    W, recovery_time:
-        The Hurwitz matrix of equation (5); default ``-I / recovery_time`` (s).
-    eps:
-        The singular-perturbation parameter (s); default chosen by the separation rule with
+    boundary_layer_bandwidth : float, optional
+        Radius of those roots in the fast variable ``p = eps s``, dimensionless; default 1.
+    boundary_layer_coefficients : numpy.ndarray of shape (nu + 1, r, r) or None, optional
+        Full matrices ``D_0 .. D_nu`` (``r`` the number of inputs) instead of the default, the
+        coefficients of ``D(p)`` in the fast variable ``p = eps s`` (condition (10)); ``D_0`` and
+        ``D_nu`` must be invertible.
+    sliding_poles : sequence of complex or None, optional
+        ``rho`` roots of the sliding polynomial for ``N_bar_k = n_k I`` (rad/s, in conjugate pairs);
+        default :data:`DEFAULT_SLIDING_POLE` (-10 rad/s) repeated.
+    sliding_coefficients : numpy.ndarray of shape (rho, r, r) or None, optional
+        Full matrices ``N_bar_0 .. N_bar_(rho-1)`` instead (``N_bar_k`` in s^(k - rho), condition (14)).
+    W : numpy.ndarray of shape (r, r) or None, optional
+        The Hurwitz matrix of equation (5), 1/s; default (``None``) ``-I / recovery_time``.
+    recovery_time : float, optional
+        The output recovery time of the default ``W``, s; default :data:`DEFAULT_RECOVERY_TIME` (0.1 s).
+    eps : float or None, optional
+        The singular-perturbation parameter (s); default (``None``) chosen by the separation rule with
         ``separation``, halved eps_0 when that is smaller.
-    proceed:
-        Return a design whose assumptions fail (recorded in ``warnings``) instead of raising.
+    separation : float, optional
+        How many times faster than the fastest slow pole the fast poles are put when eps is chosen
+        (:func:`~railcar.controllers.sliding_manifold.eps_for_separation`), dimensionless; default 10.
+    proceed : bool, optional
+        Return a design whose assumptions fail (recorded in ``warnings``) instead of raising;
+        default ``False``.
+
+    Raises
+    ------
+    DesignError
+        When a scalar setting is not of its kind: ``nu`` or ``rho`` not an integer (``rho`` below 1),
+        ``boundary_layer`` unknown, ``boundary_layer_bandwidth``, ``recovery_time``, ``eps`` or
+        ``separation`` not a finite positive number, or ``proceed`` not a bool.
     """
 
     name: ClassVar[str] = "sliding-manifold"
@@ -165,7 +199,40 @@ class SlidingManifoldDesigner:
             raise error(f"proceed must be True or False, got {shown(self.proceed)}")
 
     def design(self, plant: Plant) -> SlidingManifoldController:
-        """Check Theorem 1's assumptions on ``plant`` and compute the controller."""
+        """Check Theorem 1's assumptions on ``plant`` and compute the controller.
+
+        Follows the four steps of the module docstring, then checks the closed loop on the true
+        plant at the chosen eps.
+
+        Parameters
+        ----------
+        plant : Plant
+            The plant, SI units, with as many measured outputs as inputs (Theorem 1).
+
+        Returns
+        -------
+        SlidingManifoldController
+            The controller at the chosen eps, with its assumption report, the closed-loop check, the
+            eps scan when eps was chosen (not given) and, with ``proceed``, the failures in ``warnings``.
+
+        Raises
+        ------
+        ValidationError
+            When ``plant`` is not a plant.
+        DesignError
+            When a setting is not of its kind (see the class), the plant has not as many outputs as
+            inputs, a coefficient array, ``sliding_poles`` or ``W`` has the wrong shape or a complex
+            root without its conjugate, or ``D_0`` or ``D_nu`` is singular.
+        AssumptionError
+            When an assumption of Theorem 1 fails (its own subclass:
+            :class:`~railcar.errors.NotControllableError`, :class:`~railcar.errors.NotObservableError`,
+            :class:`~railcar.errors.NonMinimumPhaseError`, :class:`~railcar.errors.UnmatchedDisturbanceError`,
+            :class:`~railcar.errors.SingularMarkovParameterError`, :class:`~railcar.errors.OrderError`,
+            :class:`~railcar.errors.NotHurwitzError`), unless ``proceed``; a relative degree that
+            leaves ``H_rho`` undefined, ``nu`` below 1 or a singular ``H_rho`` raise even with ``proceed``.
+        UnstableDesignError
+            When the closed loop on the plant is unstable at the chosen eps, unless ``proceed``.
+        """
         check_plant(plant)
         self._check_settings()
         checks: list[AssumptionCheck] = []

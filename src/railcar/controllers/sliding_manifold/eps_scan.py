@@ -72,6 +72,20 @@ class EpsScan:
     ``None``: it is above ``upper`` or does not exist) or ``"unstable_at_lowest"`` (unstable already
     at ``lowest``; ``eps_0`` is ``None``). ``points`` are the eps evaluated, with the closed-loop
     spectral abscissa at each (1/s), in the order evaluated.
+
+    Parameters
+    ----------
+    status : str
+        What the scan found: ``"boundary"``, ``"stable_throughout"`` or ``"unstable_at_lowest"``.
+    eps_0 : float or None
+        The largest eps with the loop stable on all of (0, eps_0], s (the last stable eps of the
+        bisection); ``None`` unless ``status`` is ``"boundary"``.
+    lowest : float
+        The smallest eps scanned, s.
+    upper : float
+        The largest eps scanned, s.
+    points : tuple of tuple of float
+        ``(eps, spectral abscissa)`` pairs, s and 1/s, in the order evaluated.
     """
 
     status: str
@@ -82,10 +96,23 @@ class EpsScan:
 
     @property
     def stable_throughout(self) -> bool:
+        """Whether no instability was found from ``lowest`` up to ``upper`` (``status`` ``"stable_throughout"``)."""
         return self.status == STABLE_THROUGHOUT
 
     def allows(self, eps: float) -> bool:
-        """True when the scan shows the loop stable on all of (0, eps] (within its range)."""
+        """True when the scan shows the loop stable on all of (0, eps] (within its range).
+
+        Parameters
+        ----------
+        eps : float
+            The singular-perturbation parameter asked about, s (not checked).
+
+        Returns
+        -------
+        bool
+            ``False`` when the loop is unstable at ``lowest``; ``eps <= upper`` when it is stable
+            throughout; otherwise ``eps <= eps_0``.
+        """
         if self.status == UNSTABLE_AT_LOWEST:
             return False
         if self.status == STABLE_THROUGHOUT:
@@ -117,6 +144,32 @@ def scan_eps(controller: SlidingManifoldController, upper: float = EPS_SCAN_UPPE
     :data:`EPS_BISECTION_RTOL`. ``upper`` and ``lowest`` are in s (eps is the time scale of the fast
     variable ``p = eps s``). Stability is judged on the eps-robust closed-loop poles, with the
     design plant or, given, another ``plant`` of the same signals (an uncertain vehicle).
+
+    Parameters
+    ----------
+    controller : SlidingManifoldController
+        The sliding-manifold controller; only its ``D`` and ``N`` are used (its own eps is not).
+    upper : float, optional
+        The largest eps scanned, s; default :data:`EPS_SCAN_UPPER` (10 s).
+    lowest : float, optional
+        The smallest eps scanned, s, below ``upper``; default :data:`EPS_SCAN_LOWEST` (1e-9 s).
+    plant : Plant or None, optional
+        Another plant with the design plant's measured outputs and inputs (an uncertain vehicle);
+        ``None`` (the default) for the design plant.
+
+    Returns
+    -------
+    EpsScan
+        What was found (``status``), ``eps_0`` (s) when a boundary was found, and every eps evaluated
+        with its closed-loop spectral abscissa (1/s).
+
+    Raises
+    ------
+    DesignError
+        When ``controller`` is not a :class:`~railcar.controllers.SlidingManifoldController`, or
+        ``lowest`` or ``upper`` is not a finite positive number, or ``upper`` is not above ``lowest``.
+    InterconnectionError
+        When ``plant`` is not a plant or does not measure and actuate the design plant's signals.
     """
     from .controller import SlidingManifoldController  # here: the controller module imports this one
 
