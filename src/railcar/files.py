@@ -100,7 +100,9 @@ def staged_folder(destination: str | os.PathLike[str], prefix: str) -> Iterator[
     when the block completes; on any error or interrupt nothing is moved and the staging folder is
     removed, so the destination keeps what it held, and a destination (or parent folder) this call
     created is removed again: one that did not exist still does not. The moved files are listed in
-    ``written``."""
+    ``written``. A destination that cannot be a folder (it, or a folder above it, is a regular
+    file) or cannot be made or written into is an :class:`~railcar.errors.ExportError` naming it,
+    before the block runs."""
     out = Path(destination)
     # The folders that do not exist yet, deepest first: made here, and removed again if the block fails.
     created = list(itertools.takewhile(lambda folder: not folder.exists(), (out, *out.parents)))
@@ -109,13 +111,19 @@ def staged_folder(destination: str | os.PathLike[str], prefix: str) -> Iterator[
     staging = StagedFolder(out / f".{prefix}-{secrets.token_hex(6)}")
     completed = False
     try:
-        out.mkdir(parents=True, exist_ok=True)
-        while True:
-            try:
-                staging.path.mkdir(mode=0o700)
-                break
-            except FileExistsError:
-                staging.path = out / f".{prefix}-{secrets.token_hex(6)}"
+        try:
+            out.mkdir(parents=True, exist_ok=True)
+            while True:
+                try:
+                    staging.path.mkdir(mode=0o700)
+                    break
+                except FileExistsError:
+                    staging.path = out / f".{prefix}-{secrets.token_hex(6)}"
+        except (FileExistsError, NotADirectoryError) as error:  # out, or a folder above it, is a file
+            raise ExportError(f"cannot write into {str(destination)!r}: {error.strerror or error} (it, or a "
+                              f"folder above it, is a file, not a folder)") from None
+        except OSError as error:
+            raise ExportError(f"cannot write into {str(destination)!r}: {error.strerror or error}") from None
         yield staging
         for item in sorted(staging.path.iterdir()):
             target = out / item.name

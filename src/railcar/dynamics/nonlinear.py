@@ -76,9 +76,31 @@ def _stroke_rate(force: np.ndarray, damping: np.ndarray, blowoff_force: np.ndarr
 
 @dataclass(frozen=True)
 class WheelRailForces:
-    """The wheel-rail forces on the four wheelsets (arrays of 4, SI): lateral force (creep, gravity and
-    flange), yaw moment, the flange's part, the creep's lateral part, the creep saturation factor, and
-    the lateral force on the more loaded side's wheel (flange plus half of the rest) for ``Y / Q``."""
+    """The wheel-rail forces on the four wheelsets (arrays of 4, SI).
+
+    The lateral force (creep, gravity and flange), yaw moment, the flange's part, the creep's
+    lateral part, the creep saturation factor, and the lateral force on the more loaded side's
+    wheel (flange plus half of the rest) for ``Y / Q``. Each field holds one value per wheelset,
+    in the order of :data:`~railcar.dynamics.assembly.WHEELSETS`.
+
+    Parameters
+    ----------
+    lateral_force_n : numpy.ndarray of shape (4,)
+        The whole lateral force of the rails on each wheelset (creep, gravitational and flange), N.
+    yaw_moment_n_m : numpy.ndarray of shape (4,)
+        The yaw moment of the creep forces on each wheelset, N m.
+    flange_force_n : numpy.ndarray of shape (4,)
+        The flange's part of the lateral force, N (on real profiles also the gravitational force of a
+        wheel whose contact angle is a flange's, :data:`FLANGE_CONTACT_COS`).
+    creep_lateral_force_n : numpy.ndarray of shape (4,)
+        The lateral creep force, N (on real profiles with the spin creep's lateral force: the lateral
+        force without the normal forces' gravitational part and the flange).
+    saturation : numpy.ndarray of shape (4,)
+        The creep saturation factor ``epsilon``, dimensionless (1: Kalker's linear law; on real
+        profiles the smaller of the two wheels').
+    wheel_lateral_force_n : numpy.ndarray of shape (4,)
+        The lateral force on the more loaded wheel, N, the ``Y`` of Nadal's ``Y / Q``.
+    """
 
     lateral_force_n: np.ndarray
     yaw_moment_n_m: np.ndarray
@@ -123,7 +145,22 @@ class NonlinearCar:
     :meth:`rates`, :meth:`jacobian`, :meth:`rates_and_jacobian` and :meth:`wheel_rail_signals` run the
     compiled kernel of :mod:`railcar.dynamics.kernel` (about a microsecond a call inside the compiled
     integrators, a few from Python); ``compiled=False`` runs the numpy reference below (20 to 140 us),
-    which the tests compare the kernel with."""
+    which the tests compare the kernel with.
+
+    Parameters
+    ----------
+    vehicle : VehicleParameters
+        The vehicle (Table 2 of the paper, SI units) with its contact parameters ``vehicle.contact``
+        (two-cone law or real profiles, creep law, flange).
+    compiled : bool or None, optional
+        Keyword only. True: run the compiled kernel; False: the numpy reference; ``None`` (default):
+        compiled unless the environment variable ``RAILCAR_NUMBA`` is ``0``.
+
+    Raises
+    ------
+    ParameterError
+        If ``vehicle`` is not a :class:`~railcar.vehicle.VehicleParameters`.
+    """
 
     def __init__(self, vehicle: VehicleParameters, *, compiled: bool | None = None) -> None:
         self.vehicle = check_vehicle(vehicle)
@@ -233,7 +270,31 @@ class NonlinearCar:
 
     def wheel_rail_forces(self, q: np.ndarray, q_dot: np.ndarray, speed_m_s: float,
                           track: np.ndarray | None = None) -> WheelRailForces:
-        """The forces of the module docstring at one state (``track``: the alignment under each wheelset)."""
+        """The forces of the module docstring at one state (``track``: the alignment under each wheelset).
+
+        Parameters
+        ----------
+        q : numpy.ndarray of shape (17,)
+            The displacements, m and rad, in the order of :data:`~railcar.dynamics.assembly.DOF_NAMES`.
+        q_dot : numpy.ndarray of shape (17,)
+            Their rates, m/s and rad/s.
+        speed_m_s : float
+            The speed, m/s; finite and positive.
+        track : numpy.ndarray of shape (4,) or None, optional
+            The track's lateral alignment under each wheelset, m; ``None`` (default): straight track.
+
+        Returns
+        -------
+        WheelRailForces
+            The forces (N) and moments (N m) on each wheelset, their parts and the saturation.
+
+        Raises
+        ------
+        SimulationError
+            If ``q``, ``q_dot`` or ``track`` is not that many finite numbers.
+        SpeedError
+            If ``speed_m_s`` is not a finite positive number.
+        """
         law = self._laws(self._dofs("q", q), self._dofs("q_dot", q_dot), _speed(speed_m_s), self._track(track))
         if "profile" in law:
             return WheelRailForces(law["lateral"] + law["flange"], law["moment"], law["flange_part"],
@@ -246,7 +307,31 @@ class NonlinearCar:
 
     def generalised_force(self, q: np.ndarray, q_dot: np.ndarray, speed_m_s: float,
                           track: np.ndarray | None = None) -> np.ndarray:
-        """The wheel-rail forces as a 17-vector of generalised forces."""
+        """The wheel-rail forces as a 17-vector of generalised forces.
+
+        Parameters
+        ----------
+        q : numpy.ndarray of shape (17,)
+            The displacements, m and rad, in the order of :data:`~railcar.dynamics.assembly.DOF_NAMES`.
+        q_dot : numpy.ndarray of shape (17,)
+            Their rates, m/s and rad/s.
+        speed_m_s : float
+            The speed, m/s; finite and positive.
+        track : numpy.ndarray of shape (4,) or None, optional
+            The track's lateral alignment under each wheelset, m; ``None`` (default): straight track.
+
+        Returns
+        -------
+        numpy.ndarray of shape (17,)
+            The lateral force (N) and yaw moment (N m) of each wheelset at its DOFs, zero elsewhere.
+
+        Raises
+        ------
+        SimulationError
+            If ``q``, ``q_dot`` or ``track`` is not that many finite numbers.
+        SpeedError
+            If ``speed_m_s`` is not a finite positive number.
+        """
         return self._law_force(self._laws(self._dofs("q", q), self._dofs("q_dot", q_dot), _speed(speed_m_s),
                                           self._track(track)))
 
@@ -289,7 +374,32 @@ class NonlinearCar:
 
     def rates(self, x: np.ndarray, speed_m_s: float, applied: np.ndarray | None = None,
               track: np.ndarray | None = None) -> np.ndarray:
-        """``x_dot`` at state ``x`` and speed, with ``applied`` further generalised forces (17)."""
+        """``x_dot`` at state ``x`` and speed, with ``applied`` further generalised forces (17).
+
+        Parameters
+        ----------
+        x : numpy.ndarray of shape (n_states,)
+            The state ``[q; q_dot; z]``: displacements (m, rad), their rates (m/s, rad/s) and the
+            Maxwell elements' strokes (m).
+        speed_m_s : float
+            The speed, m/s; finite and positive.
+        applied : numpy.ndarray of shape (17,) or None, optional
+            Further generalised forces (actuators, disturbances), N and N m; ``None`` (default): none.
+        track : numpy.ndarray of shape (4,) or None, optional
+            The track's lateral alignment under each wheelset, m; ``None`` (default): straight track.
+
+        Returns
+        -------
+        numpy.ndarray of shape (n_states,)
+            ``[q_dot; q_dd; z_dot]``: m/s and rad/s, m/s^2 and rad/s^2, m/s.
+
+        Raises
+        ------
+        SimulationError
+            If ``x``, ``applied`` or ``track`` is not that many finite numbers.
+        SpeedError
+            If ``speed_m_s`` is not a finite positive number.
+        """
         x, speed_m_s, track = self._state(x), _speed(speed_m_s), self._track(track)
         if applied is not None:
             applied = self._dofs("applied generalised forces", applied)
@@ -310,7 +420,33 @@ class NonlinearCar:
 
     def wheel_rail_jacobian(self, q: np.ndarray, q_dot: np.ndarray, speed_m_s: float,
                             track: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-        """``d F / d q`` and ``d F / d q_dot`` (17 x 17 each) of :meth:`generalised_force`, exact."""
+        """``d F / d q`` and ``d F / d q_dot`` (17 x 17 each) of :meth:`generalised_force`, exact.
+
+        Parameters
+        ----------
+        q : numpy.ndarray of shape (17,)
+            The displacements, m and rad, in the order of :data:`~railcar.dynamics.assembly.DOF_NAMES`.
+        q_dot : numpy.ndarray of shape (17,)
+            Their rates, m/s and rad/s.
+        speed_m_s : float
+            The speed, m/s; finite and positive.
+        track : numpy.ndarray of shape (4,) or None, optional
+            The track's lateral alignment under each wheelset, m; ``None`` (default): straight track.
+
+        Returns
+        -------
+        stiffness : numpy.ndarray of shape (17, 17)
+            ``d F / d q``: N/m, N/rad, N m/m, N m/rad.
+        damping : numpy.ndarray of shape (17, 17)
+            ``d F / d q_dot``: N s/m, N s/rad, N m s/m, N m s/rad.
+
+        Raises
+        ------
+        SimulationError
+            If ``q``, ``q_dot`` or ``track`` is not that many finite numbers.
+        SpeedError
+            If ``speed_m_s`` is not a finite positive number.
+        """
         speed_m_s = _speed(speed_m_s)
         law = self._laws(self._dofs("q", q), self._dofs("q_dot", q_dot), speed_m_s, self._track(track))
         return self._law_jacobian(law, speed_m_s)
@@ -359,9 +495,36 @@ class NonlinearCar:
 
     def rates_and_jacobian(self, x: np.ndarray, speed_m_s: float, track: np.ndarray | None = None
                            ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """:meth:`rates` (no applied force), :meth:`jacobian` and ``d x_dot / d v`` from one evaluation of
-        the laws. The forces depend on the rates only through ``q_dot / v``, so
-        ``d F / d v = -(d F / d q_dot) q_dot / v``."""
+        """:meth:`rates` (no applied force), :meth:`jacobian` and ``d x_dot / d v`` from one evaluation of the laws.
+
+        The forces depend on the rates only through ``q_dot / v``, so
+        ``d F / d v = -(d F / d q_dot) q_dot / v``.
+
+        Parameters
+        ----------
+        x : numpy.ndarray of shape (n_states,)
+            The state ``[q; q_dot; z]`` (m, rad; m/s, rad/s; strokes m).
+        speed_m_s : float
+            The speed ``v``, m/s; finite and positive.
+        track : numpy.ndarray of shape (4,) or None, optional
+            The track's lateral alignment under each wheelset, m; ``None`` (default): straight track.
+
+        Returns
+        -------
+        rates : numpy.ndarray of shape (n_states,)
+            ``x_dot``, as :meth:`rates` without applied forces.
+        jacobian : numpy.ndarray of shape (n_states, n_states)
+            ``d x_dot / d x``, as :meth:`jacobian` (SI units of each rate per unit of each state).
+        speed_derivative : numpy.ndarray of shape (n_states,)
+            ``d x_dot / d v`` (per m/s; non-zero only in the accelerations' rows).
+
+        Raises
+        ------
+        SimulationError
+            If ``x`` or ``track`` is not that many finite numbers.
+        SpeedError
+            If ``speed_m_s`` is not a finite positive number.
+        """
         x, speed_m_s, track = self._state(x), _speed(speed_m_s), self._track(track)
         if self.kernel is not None:
             from .kernel import car_rates_and_jacobian
@@ -408,7 +571,30 @@ class NonlinearCar:
         return generalised
 
     def jacobian(self, x: np.ndarray, speed_m_s: float, track: np.ndarray | None = None) -> np.ndarray:
-        """``d x_dot / d x`` (:attr:`n_states` square) of :meth:`rates`, exact."""
+        """``d x_dot / d x`` (:attr:`n_states` square) of :meth:`rates`, exact.
+
+        Parameters
+        ----------
+        x : numpy.ndarray of shape (n_states,)
+            The state ``[q; q_dot; z]`` (m, rad; m/s, rad/s; strokes m).
+        speed_m_s : float
+            The speed, m/s; finite and positive.
+        track : numpy.ndarray of shape (4,) or None, optional
+            The track's lateral alignment under each wheelset, m; ``None`` (default): straight track.
+
+        Returns
+        -------
+        numpy.ndarray of shape (n_states, n_states)
+            The Jacobian of :meth:`rates` without applied forces (SI units of each rate per unit of
+            each state); at rest on straight track the linear plant's ``A``.
+
+        Raises
+        ------
+        SimulationError
+            If ``x`` or ``track`` is not that many finite numbers.
+        SpeedError
+            If ``speed_m_s`` is not a finite positive number.
+        """
         x, speed_m_s, track = self._state(x), _speed(speed_m_s), self._track(track)
         if self.kernel is not None:
             from .kernel import car_jacobian
@@ -421,20 +607,55 @@ class NonlinearCar:
 
     def wheel_rail_signals(self, states: np.ndarray, speeds_m_s: np.ndarray, tracks: np.ndarray | None = None
                            ) -> dict[str, np.ndarray]:
-        """:meth:`wheel_rail_forces` at many states at once: ``states`` (rows of at least 34: ``q``, ``q_dot``,
-        anything after them ignored), ``speeds_m_s`` (one per row) and ``tracks`` (rows of 4, or None);
-        arrays (rows x 4): ``y_rel_track``, ``lateral_force``, ``wheel_lateral_force``, ``flange_force``,
-        ``saturation``."""
-        states = np.ascontiguousarray(states, dtype=float)
-        speeds = np.ascontiguousarray(speeds_m_s, dtype=float).reshape(-1)
-        count = states.shape[0]
+        """:meth:`wheel_rail_forces` at many states at once.
+
+        Parameters
+        ----------
+        states : numpy.ndarray of shape (k, m)
+            One state a row, ``m >= 34``: ``q`` (m, rad) and ``q_dot`` (m/s, rad/s), anything after
+            them (strokes, controller states) ignored.
+        speeds_m_s : numpy.ndarray of shape (k,)
+            The speed of each row, m/s; finite and positive.
+        tracks : numpy.ndarray of shape (k, 4) or None, optional
+            The track's lateral alignment under each wheelset in each row, m; ``None`` (default):
+            straight track.
+
+        Returns
+        -------
+        dict of str to numpy.ndarray
+            Arrays of shape (k, 4), one column per wheelset: ``y_rel_track`` (the wheelset's
+            displacement relative to the track, m), ``lateral_force`` (N), ``wheel_lateral_force``
+            (N), ``flange_force`` (N) and ``saturation`` (dimensionless), as in :class:`WheelRailForces`.
+
+        Raises
+        ------
+        SimulationError
+            If ``states`` is not a two-dimensional array of numbers with at least 34 columns or has a
+            non-finite entry in its first 34, the number of speeds is not the number of rows, a speed
+            is not finite and positive, or ``tracks`` is not a ``(k, 4)`` array of finite numbers
+            (checked alike with the compiled kernel and without).
+        """
+        # checked here, before the compiled kernel (which does not check) and the numpy loop alike
+        states = np.ascontiguousarray(as_array("states", states, SimulationError, finite=False))
+        speeds = np.ascontiguousarray(as_array("speeds", speeds_m_s, SimulationError, finite=False)).reshape(-1)
+        count = states.shape[0] if states.ndim else 0
         if states.ndim != 2 or states.shape[1] < 2 * N_DOF or speeds.size != count:
             raise SimulationError(f"wheel_rail_signals needs rows of at least {2 * N_DOF} states and one speed a row, "
                                   f"got states of shape {states.shape} and {speeds.size} speeds")
+        if not np.all(np.isfinite(states[:, :2 * N_DOF])):
+            row, column = np.argwhere(~np.isfinite(states[:, :2 * N_DOF]))[0]
+            raise SimulationError(f"the states must be finite: row {row}, column {column} is "
+                                  f"{float(states[row, column])!r}")
         if not (np.all(np.isfinite(speeds)) and np.all(speeds > 0.0)):
             raise SimulationError(f"the speeds must be finite and positive, got {shown(speeds)}")
-        track_rows = (np.zeros((count, 0)) if tracks is None
-                      else np.ascontiguousarray(tracks, dtype=float).reshape(count, len(WHEELSETS)))
+        if tracks is None:
+            track_rows = np.zeros((count, 0))
+        else:
+            track_rows = np.ascontiguousarray(as_array("tracks (the alignment under each wheelset, m)", tracks,
+                                                       SimulationError))
+            if track_rows.shape != (count, len(WHEELSETS)):
+                raise SimulationError(f"tracks must be one row of {len(WHEELSETS)} alignments (m) per state row, "
+                                      f"({count}, {len(WHEELSETS)}), got shape {track_rows.shape}")
         names = ("y_rel_track", "lateral_force", "wheel_lateral_force", "flange_force", "saturation")
         if self.kernel is not None:
             from .kernel import car_signals

@@ -1,7 +1,7 @@
 """The plant at a given speed: state-space matrices with named states, inputs and outputs.
 
 Equation (1)-(2) of the paper, ``x_dot = A x + B u + chi``, ``y = C x``, with
-``x = [q; q_dot]`` (34 states, :data:`railcar.model.DOF_NAMES` then their rates)
+``x = [q; q_dot]`` (34 states, :data:`railcar.dynamics.assembly.DOF_NAMES` then their rates)
 and three input groups:
 
 * ``u`` (``u_1`` .. ``u_4``): actuator lateral force on each wheelset, N;
@@ -11,7 +11,7 @@ and three input groups:
   wheelset, m; it enters through the yaw creep moment and the gravitational
   stiffness (unmatched).
 
-Outputs: the measured outputs of a :class:`~railcar.sensors.SensorLayout`, and
+Outputs: the measured outputs of a :class:`~railcar.dynamics.sensors.SensorLayout`, and
 performance outputs (:data:`PERFORMANCE_OUTPUTS`): all 17 displacements, car body
 lateral, yaw and roll acceleration at the centre, lateral acceleration above
 each bogie, each wheelset's displacement relative to the track, the wheelset
@@ -130,15 +130,76 @@ PLAUSIBLE_SPEED_M_S = (1.0, 150.0)
 MEASURED_PREFIX = "measured_"
 
 
+def _input_groups(groups: object, known: Iterable[str]) -> tuple[str, ...]:
+    """``groups`` as a tuple, or :class:`~railcar.errors.SignalError` unless it is a non-empty sequence
+    of the ``known`` input groups' names."""
+    known = sorted(known)
+    if isinstance(groups, str) or not isinstance(groups, Sequence) or not groups:
+        raise SignalError(f"the input groups must be a non-empty sequence of {known}, got {shown(groups)}")
+    for group in groups:
+        if not isinstance(group, str) or group not in known:
+            raise SignalError(f"unknown input group {group!r}; use {known}")
+    return tuple(groups)
+
+
 @dataclass(frozen=True)
 class RailcarPlant:
     """The linear lateral model at one speed with one sensor layout (and optionally actuators).
 
     Attributes are the state-space matrices (SI units) and the names of their
-    rows and columns. ``D`` of the measured output is zero (displacement and
-    velocity sensors). The performance output is
+    rows and columns: ``x_dot = A x + B u + B_disturbance d + B_track y_t``, ``y = C x
+    + D_measured_track y_t``. ``D`` of the measured output from ``u`` and ``d`` is zero
+    (displacement and velocity sensors); from the track it is ``-1`` for a wheelset's
+    displacement relative to the track (``y_<i>_rel_track``), zero otherwise. The
+    performance output is
     ``z = C_performance x + D_performance_control u + D_performance_disturbance d
     + D_performance_track y_t``.
+
+    :func:`build_plant` makes one; the constructor takes its fields as they are.
+
+    Parameters
+    ----------
+    vehicle : VehicleParameters
+        The vehicle.
+    speed_m_s : float
+        The speed of the model, m/s.
+    sensors : SensorLayout
+        The sensor layout of the measured outputs.
+    model : LateralModel
+        The second-order matrices of the 17-DOF model (:func:`~railcar.dynamics.assemble_lateral_model`).
+    A : numpy.ndarray of shape (n, n)
+        The state matrix, 1/s (n = 34, plus one per Maxwell element and the actuator states).
+    B : numpy.ndarray of shape (n, 4)
+        The input matrix of the actuator forces, N (of the force commands, N, with actuators).
+    B_disturbance : numpy.ndarray of shape (n, 4)
+        The input matrix of the disturbance forces on the wheelsets, N.
+    B_track : numpy.ndarray of shape (n, 4)
+        The input matrix of the track's lateral alignment under each wheelset, m.
+    C : numpy.ndarray of shape (p, n)
+        The measured output matrix (the signals of ``sensors``, m, rad, m/s or rad/s).
+    C_performance : numpy.ndarray of shape (n_z, n)
+        The performance output matrix (:data:`PERFORMANCE_OUTPUTS`, units in :data:`SIGNAL_UNITS`).
+    D_performance_control : numpy.ndarray of shape (n_z, 4)
+        The performance feedthrough from ``u`` (the accelerations).
+    D_performance_disturbance : numpy.ndarray of shape (n_z, 4)
+        The performance feedthrough from ``d``.
+    D_performance_track : numpy.ndarray of shape (n_z, 4)
+        The performance feedthrough from ``y_t`` (accelerations, displacements relative to the track).
+    D_measured_track : numpy.ndarray of shape (p, 4) or None, optional
+        The measured feedthrough from ``y_t`` (dimensionless, m/m); ``None`` (default): none.
+    state_names : tuple of str, optional
+        The names of the ``n`` states; default :data:`STATE_NAMES`.
+    input_names : tuple of str, optional
+        The names of the control inputs; default ``u_1`` .. ``u_4``.
+    disturbance_names : tuple of str, optional
+        The names of the disturbance inputs; default ``d_1`` .. ``d_4``.
+    track_names : tuple of str, optional
+        The names of the track inputs; default ``y_t1`` .. ``y_t4``.
+    performance_names : tuple of str, optional
+        The names of the performance outputs; default :data:`PERFORMANCE_OUTPUTS` (with actuators
+        also the applied forces ``f_1`` .. ``f_4``).
+    actuator : Actuator or None, optional
+        The actuator model whose states are appended; ``None`` (default): the paper's ideal force.
     """
 
     vehicle: VehicleParameters
@@ -170,14 +231,17 @@ class RailcarPlant:
 
     @property
     def n_states(self) -> int:
+        """Number of states (dimensionless count; 34 for the paper's model)."""
         return self.A.shape[0]
 
     @property
     def n_inputs(self) -> int:
+        """Number of control inputs (dimensionless count; 4, one per wheelset)."""
         return self.B.shape[1]
 
     @property
     def n_outputs(self) -> int:
+        """Number of measured outputs (dimensionless count)."""
         return self.C.shape[0]
 
     @property
@@ -201,27 +265,96 @@ class RailcarPlant:
              "performance": self.performance_names}, name=f"railcar_{self.sensors.name}")
 
     def input_matrix(self, groups: Sequence[str] = ("control",)) -> tuple[np.ndarray, tuple[str, ...]]:
-        """Columns of B for the chosen input groups (``control``, ``disturbance``, ``track``)."""
+        """Columns of B for the chosen input groups (``control``, ``disturbance``, ``track``).
+
+        Parameters
+        ----------
+        groups : sequence of str, optional
+            The input groups, in the order their columns are stacked; default ``("control",)``.
+
+        Returns
+        -------
+        matrix : numpy.ndarray of shape (n, 4 * len(groups))
+            ``[B, B_disturbance, B_track]`` as chosen (per N for the forces, per m for the track).
+        names : tuple of str
+            The names of its columns (``u_1`` .., ``d_1`` .., ``y_t1`` ..).
+
+        Raises
+        ------
+        SignalError
+            If ``groups`` is empty or a group is not ``control``, ``disturbance`` or ``track``.
+        """
         matrices = {"control": self.B, "disturbance": self.B_disturbance, "track": self.B_track}
-        for group in groups:
-            if group not in matrices:
-                raise SignalError(f"unknown input group {group!r}; use {sorted(matrices)}")
+        groups = _input_groups(groups, matrices)
         return (np.hstack([matrices[g] for g in groups]),
                 tuple(name for g in groups for name in INPUT_GROUPS[g]))
 
     def performance_feedthrough(self, groups: Sequence[str] = ("control",)) -> np.ndarray:
-        """Columns of the performance output's D for the chosen input groups."""
+        """Columns of the performance output's D for the chosen input groups.
+
+        Parameters
+        ----------
+        groups : sequence of str, optional
+            The input groups, each ``control``, ``disturbance`` or ``track``, in the order their
+            columns are stacked; default ``("control",)``.
+
+        Returns
+        -------
+        numpy.ndarray of shape (n_z, 4 * len(groups))
+            ``[D_performance_control, D_performance_disturbance, D_performance_track]`` as chosen,
+            in the units of :data:`SIGNAL_UNITS` per N (forces) or per m (track).
+
+        Raises
+        ------
+        SignalError
+            If ``groups`` is empty or a group is not ``control``, ``disturbance`` or ``track``
+            (as :meth:`input_matrix`).
+        """
         matrices = {"control": self.D_performance_control,
                     "disturbance": self.D_performance_disturbance,
                     "track": self.D_performance_track}
-        return np.hstack([matrices[g] for g in groups])
+        return np.hstack([matrices[g] for g in _input_groups(groups, matrices)])
 
     def with_sensors(self, layout: str | Sequence[str] | SensorLayout) -> RailcarPlant:
-        """The same plant with another sensor layout."""
+        """The same plant with another sensor layout.
+
+        Parameters
+        ----------
+        layout : str or sequence of str or SensorLayout
+            The new layout, as :func:`~railcar.dynamics.sensor_layout` takes it (``"wheelset"``,
+            ``"bogie"``, ``"wheelset-relative"``, signal names).
+
+        Returns
+        -------
+        RailcarPlant
+            The plant of the same vehicle, speed and actuator, built again with ``layout``.
+
+        Raises
+        ------
+        SensorLayoutError
+            If ``layout`` is not a known layout or names an unknown signal.
+        """
         return build_plant(self.vehicle, self.speed_m_s, layout, self.actuator)
 
     def with_actuator(self, actuator: Actuator | None) -> RailcarPlant:
-        """The same plant with another actuator (``None``: the paper's ideal force)."""
+        """The same plant with another actuator (``None``: the paper's ideal force).
+
+        Parameters
+        ----------
+        actuator : Actuator or None
+            The actuator model of every wheelset (:class:`~railcar.dynamics.actuator.Actuator`),
+            or ``None`` for the ideal force.
+
+        Returns
+        -------
+        RailcarPlant
+            The plant of the same vehicle, speed and sensors, built again with ``actuator``.
+
+        Raises
+        ------
+        ValidationError
+            If ``actuator`` is neither an ``Actuator`` nor ``None``.
+        """
         return build_plant(self.vehicle, self.speed_m_s, self.sensors, actuator)
 
     def to_statespace(self, inputs: Sequence[str] = ("control",), outputs: str = "measured"):
@@ -229,6 +362,26 @@ class RailcarPlant:
 
         ``inputs`` is a list of input groups; ``outputs`` is ``measured``,
         ``performance`` or ``all`` (measured outputs first, named ``measured_<signal>``).
+
+        Parameters
+        ----------
+        inputs : sequence of str, optional
+            The input groups (``control``, ``disturbance``, ``track``), in order; default
+            ``("control",)``.
+        outputs : str, optional
+            ``"measured"`` (default; the outputs keep their sensor names), ``"performance"`` or
+            ``"all"``.
+
+        Returns
+        -------
+        control.StateSpace
+            The chosen inputs and outputs in SI units (:data:`SIGNAL_UNITS`), with the plant's
+            state, input and output names.
+
+        Raises
+        ------
+        SignalError
+            If ``outputs`` is not one of the three choices or an input group is unknown.
         """
         choices = {"measured": ("measured",), "performance": ("performance",), "all": ("measured", "performance")}
         if outputs not in choices:
@@ -295,13 +448,46 @@ def mechanical_state_matrix(model: LateralModel, speed_m_s: float) -> np.ndarray
 def build_plant(vehicle: VehicleParameters, speed_m_s: float,
                 sensors: str | Sequence[str] | SensorLayout = DEFAULT_SENSORS,
                 actuator: Actuator | None = None) -> RailcarPlant:
-    """The 34-state plant of the paper's equations (1)-(2) at ``speed_m_s`` (m/s) (with one more state
-    per Maxwell element when the vehicle has series dampers, :func:`mechanical_state_matrix`), or with an
-    :class:`~railcar.dynamics.actuator.Actuator` per wheelset the plant with its states appended
-    (inputs the commanded forces, performance outputs also the applied forces ``f_1 .. f_4``).
+    """The 34-state plant of the paper's equations (1)-(2) at ``speed_m_s``.
 
-    Raises :class:`~railcar.errors.SpeedError` for a speed that is not finite
-    and positive, :class:`~railcar.errors.SensorLayoutError` for an unknown layout.
+    With one more state per Maxwell element when the vehicle has series dampers
+    (:func:`mechanical_state_matrix`), or with an :class:`~railcar.dynamics.actuator.Actuator` per
+    wheelset the plant with its states appended (inputs the commanded forces, performance outputs
+    also the applied forces ``f_1 .. f_4``).
+
+    Parameters
+    ----------
+    vehicle : VehicleParameters
+        The vehicle (Table 2 of the paper, SI units).
+    speed_m_s : float
+        The vehicle speed, m/s; finite and positive (the paper's is :data:`PAPER_SPEED_M_S`).
+    sensors : str or sequence of str or SensorLayout, optional
+        The measured outputs, as :func:`~railcar.dynamics.sensor_layout` takes them; default
+        :data:`~railcar.dynamics.sensors.DEFAULT_SENSORS` (``"wheelset"``).
+    actuator : Actuator or None, optional
+        The actuator model of every wheelset; ``None`` (default): the paper's ideal force.
+
+    Returns
+    -------
+    RailcarPlant
+        The state-space plant with named states, inputs and outputs.
+
+    Raises
+    ------
+    ParameterError
+        If ``vehicle`` is not a :class:`~railcar.vehicle.VehicleParameters`.
+    SpeedError
+        If ``speed_m_s`` is not a finite positive number.
+    ValidationError
+        If ``actuator`` is neither an ``Actuator`` nor ``None``.
+    SensorLayoutError
+        If ``sensors`` is not a layout, or names an unknown or repeated signal.
+
+    Warns
+    -----
+    PlausibilityWarning
+        If ``speed_m_s`` is outside :data:`PLAUSIBLE_SPEED_M_S` (1 to 150 m/s: too slow for the creep
+        model, or probably a km/h value).
     """
     check_vehicle(vehicle)
     speed = as_speed(speed_m_s)

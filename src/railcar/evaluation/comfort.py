@@ -29,7 +29,7 @@ import numpy as np
 
 from ..errors import SimulationError
 from ..lti import StateSpaceRealization
-from ..units import as_positive
+from ..units import as_positive, shown
 from .metrics import rms, sliding_mean
 
 __all__ = [
@@ -61,7 +61,42 @@ SPERLING_LATERAL_FACTOR = 1.25
 
 @dataclass(frozen=True)
 class FrequencyWeighting:
-    """One ISO 2631-1 / ISO 8041 weighting by its corner frequencies (Hz) and quality factors."""
+    """One ISO 2631-1 / ISO 8041 weighting by its corner frequencies (Hz) and quality factors.
+
+    ``H(s) = K H_h H_l H_t H_s`` (module docstring): band limits ``f1``, ``f2``, the
+    acceleration-velocity transition ``f3``, ``f4``, ``Q4`` and the upward step ``f5``, ``Q5``,
+    ``f6``, ``Q6`` (left out when ``f5`` or ``f6`` is infinite). The weighting maps an
+    acceleration to a weighted acceleration: its gain is dimensionless.
+
+    Parameters
+    ----------
+    name : str
+        The weighting's name, e.g. ``"Wd"``.
+    f1 : float
+        The high-pass band limit, Hz.
+    f2 : float
+        The low-pass band limit, Hz.
+    f3 : float
+        The transition's zero, Hz.
+    f4 : float
+        The transition's pole pair, Hz.
+    Q4 : float
+        The transition's quality factor, dimensionless.
+    f5 : float, optional
+        The upward step's zero pair, Hz; default ``inf`` (no step).
+    Q5 : float, optional
+        Its quality factor, dimensionless; default 1.
+    f6 : float, optional
+        The upward step's pole pair, Hz; default ``inf`` (no step).
+    Q6 : float, optional
+        Its quality factor, dimensionless; default 1.
+    K : float, optional
+        The gain, dimensionless; default 1.
+    Q1 : float, optional
+        The high-pass quality factor, dimensionless; default ``1 / sqrt(2)``.
+    Q2 : float, optional
+        The low-pass quality factor, dimensionless; default ``1 / sqrt(2)``.
+    """
 
     name: str
     f1: float
@@ -78,7 +113,18 @@ class FrequencyWeighting:
     Q2: float = 1.0 / np.sqrt(2.0)
 
     def response(self, frequency_hz: np.ndarray) -> np.ndarray:
-        """``H(j 2 pi f)`` (complex) at the frequencies (Hz)."""
+        """``H(j 2 pi f)`` (complex) at the frequencies (Hz).
+
+        Parameters
+        ----------
+        frequency_hz : numpy.ndarray
+            The frequencies, Hz (any shape; a float is a 0-d array).
+
+        Returns
+        -------
+        numpy.ndarray
+            The complex response, dimensionless, of the shape of ``frequency_hz``.
+        """
         s = 2j * np.pi * np.asarray(frequency_hz, dtype=float)
         w1, w2, w3, w4 = (2 * np.pi * f for f in (self.f1, self.f2, self.f3, self.f4))
         H = s**2 / (s**2 + w1 / self.Q1 * s + w1**2)
@@ -90,13 +136,39 @@ class FrequencyWeighting:
         return self.K * H
 
     def magnitude(self, frequency_hz: np.ndarray) -> np.ndarray:
+        """``|H(j 2 pi f)|`` at the frequencies (Hz).
+
+        Parameters
+        ----------
+        frequency_hz : numpy.ndarray
+            The frequencies, Hz (any shape).
+
+        Returns
+        -------
+        numpy.ndarray
+            The gain of :meth:`response`, dimensionless, of the shape of ``frequency_hz``.
+        """
         return np.abs(self.response(frequency_hz))
 
     def realization(self, band_limits: bool = True) -> StateSpaceRealization:
-        """A state-space realisation of ``H(s)`` (s in rad/s; scipy's controllable canonical form of
-        the product of the factors). ``band_limits=False`` leaves out the high- and low-pass band
-        limits: what a design that weighs the floor acceleration needs (the high-pass's zeros at the
-        origin would give its regulator a pole there; the 100 Hz low-pass is beyond any actuator)."""
+        """A state-space realisation of ``H(s)`` (s in rad/s).
+
+        scipy's controllable canonical form of the product of the factors. ``band_limits=False``
+        leaves out the high- and low-pass band limits: what a design that weighs the floor
+        acceleration needs (the high-pass's zeros at the origin would give its regulator a pole
+        there; the 100 Hz low-pass is beyond any actuator).
+
+        Parameters
+        ----------
+        band_limits : bool, optional
+            Whether to include the high- and low-pass band limits; default True.
+
+        Returns
+        -------
+        StateSpaceRealization
+            One input (an acceleration, m/s^2) and one output (the weighted acceleration, m/s^2), time
+            in s (:class:`~railcar.lti.StateSpaceRealization`).
+        """
         import scipy.signal
 
         w1, w2, w3, w4 = (2 * np.pi * f for f in (self.f1, self.f2, self.f3, self.f4))
@@ -135,7 +207,19 @@ def sperling_weighting(frequency_hz: np.ndarray, direction: str = "lateral") -> 
 
 
 def sperling_wz(weighted_rms_m_s2: float | np.ndarray) -> float | np.ndarray:
-    """``Wz = 4.42 a_w^0.3`` of a Sperling-weighted rms acceleration (m/s^2)."""
+    """``Wz = 4.42 a_w^0.3`` of a Sperling-weighted rms acceleration (m/s^2).
+
+    Parameters
+    ----------
+    weighted_rms_m_s2 : float or numpy.ndarray
+        The Sperling-weighted rms acceleration ``a_w``, m/s^2 (:func:`sperling_rms`).
+
+    Returns
+    -------
+    float or numpy.ndarray
+        The ride index ``Wz``, dimensionless, of the shape of ``weighted_rms_m_s2`` (a
+        ``numpy.float64`` for a number).
+    """
     return 4.42 * np.asarray(weighted_rms_m_s2, dtype=float) ** 0.3
 
 
@@ -149,10 +233,39 @@ def weighted_rms_from_psd(frequencies_rad_s: np.ndarray, psd: np.ndarray, weight
 
 
 def weight_signal(signal: np.ndarray, dt: float, weighting: FrequencyWeighting | str = "Wd") -> np.ndarray:
-    """The signal (sampled every ``dt`` s, along axis 0) through the weighting, applied exactly in
-    the frequency domain on a zero-padded transform (twice the length: no wrap-around of the
-    weighting's impulse response into the start)."""
-    w = WEIGHTINGS[weighting] if isinstance(weighting, str) else weighting
+    """The signal (sampled every ``dt`` s, along axis 0) through the weighting.
+
+    Applied exactly in the frequency domain on a zero-padded transform (twice the length: no
+    wrap-around of the weighting's impulse response into the start).
+
+    Parameters
+    ----------
+    signal : numpy.ndarray
+        The acceleration, m/s^2, sampled along axis 0 (further axes are separate signals).
+    dt : float
+        The sampling interval, s; positive.
+    weighting : FrequencyWeighting or str, optional
+        The weighting or its name in :data:`WEIGHTINGS` (``"Wd"``, ``"Wk"``, ``"Wc"``, ``"Wb"``);
+        default ``"Wd"`` (lateral).
+
+    Returns
+    -------
+    numpy.ndarray
+        The weighted acceleration, m/s^2, of the shape of ``signal``.
+
+    Raises
+    ------
+    SimulationError
+        If ``dt`` is not a finite positive number, or ``weighting`` is neither a
+        :class:`FrequencyWeighting` nor the name of one in :data:`WEIGHTINGS`.
+    """
+    if isinstance(weighting, str) and weighting in WEIGHTINGS:
+        w = WEIGHTINGS[weighting]
+    elif isinstance(weighting, FrequencyWeighting):
+        w = weighting
+    else:
+        raise SimulationError(f"unknown weighting {shown(weighting)}: give a FrequencyWeighting or one of "
+                              f"{', '.join(WEIGHTINGS)}")
     dt = as_positive("time step", dt, "s", SimulationError)
     x = np.asarray(signal, dtype=float)
     count = x.shape[0]
@@ -164,9 +277,31 @@ def weight_signal(signal: np.ndarray, dt: float, weighting: FrequencyWeighting |
 
 
 def sperling_rms(signal: np.ndarray, dt: float, direction: str = "lateral") -> float:
-    """The rms of an acceleration (sampled every ``dt`` s) weighted by Sperling's ``B_s`` (lateral) or
-    ``B_w`` (vertical), applied to the magnitude of its zero-padded transform (the weighting has no
-    phase of its own; the rms needs none)."""
+    """The rms of an acceleration weighted by Sperling's ``B_s`` (lateral) or ``B_w`` (vertical).
+
+    The acceleration is sampled every ``dt`` s; the weighting is applied to the magnitude of its
+    zero-padded transform (the weighting has no phase of its own; the rms needs none).
+
+    Parameters
+    ----------
+    signal : numpy.ndarray of shape (n,)
+        The acceleration, m/s^2.
+    dt : float
+        The sampling interval, s; positive.
+    direction : str, optional
+        ``"lateral"`` (default; ``B_s = 1.25 B_w``) or ``"vertical"`` (``B_w``).
+
+    Returns
+    -------
+    float
+        The Sperling-weighted rms acceleration ``a_w``, m/s^2 (:func:`sperling_wz` makes ``Wz`` of it).
+
+    Raises
+    ------
+    SimulationError
+        If ``dt`` is not a finite positive number, or ``direction`` is neither ``"lateral"`` nor
+        ``"vertical"``.
+    """
     dt = as_positive("time step", dt, "s", SimulationError)
     x = np.asarray(signal, dtype=float)
     size = 2 * len(x)
@@ -182,7 +317,29 @@ def mean_comfort_from_psd(frequencies_rad_s: np.ndarray, weighted_psd: np.ndarra
     A window's mean square has mean ``sigma^2 = int G dw`` and, for windows long against the
     correlation time, variance ``(2 pi / T) int G^2 dw`` (Parseval on ``(2 / T) int R^2 dtau``);
     it is distributed as a scaled chi-square of as many degrees of freedom as match those two
-    moments (Satterthwaite), whose 95th percentile gives ``a_P95``."""
+    moments (Satterthwaite), whose 95th percentile gives ``a_P95``.
+
+    Parameters
+    ----------
+    frequencies_rad_s : numpy.ndarray of shape (n,)
+        The frequency grid, rad/s, increasing.
+    weighted_psd : numpy.ndarray of shape (n,)
+        The one-sided PSD ``G`` of the Wd-weighted lateral acceleration on that grid,
+        (m/s^2)^2/(rad/s).
+    window_s : float, optional
+        The rms window ``T``, s, finite and positive; default :data:`EN12299_WINDOW_S` (5 s).
+
+    Returns
+    -------
+    float
+        The lateral mean comfort ``N_MV``, dimensionless; 0 for a PSD of no power.
+
+    Raises
+    ------
+    SimulationError
+        If ``window_s`` is not a finite positive number.
+    """
+    window_s = as_positive("rms window", window_s, "s", SimulationError)
     w = np.asarray(frequencies_rad_s, dtype=float)
     G = np.asarray(weighted_psd, dtype=float)
     mean_square = np.trapezoid(G, w)
@@ -196,8 +353,28 @@ def mean_comfort_from_psd(frequencies_rad_s: np.ndarray, weighted_psd: np.ndarra
 
 
 def continuous_comfort(weighted: np.ndarray, dt: float, window_s: float = EN12299_WINDOW_S) -> np.ndarray:
-    """EN 12299's ``Cc(t)``: the rms of a weighted acceleration over the last ``window_s`` seconds,
-    at every sample from the first full window on (m/s^2)."""
+    """EN 12299's ``Cc(t)``: the rms of a weighted acceleration over the last ``window_s`` seconds.
+
+    Parameters
+    ----------
+    weighted : numpy.ndarray of shape (n,)
+        The Wd-weighted acceleration, m/s^2 (:func:`weight_signal`).
+    dt : float
+        The sampling interval, s; positive.
+    window_s : float, optional
+        The rms window, s; default :data:`EN12299_WINDOW_S` (5 s).
+
+    Returns
+    -------
+    numpy.ndarray
+        The continuous comfort, m/s^2, at every sample from the first full window on
+        (``n - round(window_s / dt) + 1`` values).
+
+    Raises
+    ------
+    SimulationError
+        If ``dt`` is not a finite positive number, or the signal is shorter than one window.
+    """
     dt = as_positive("time step", dt, "s", SimulationError)
     length = round(window_s / dt)
     x = np.asarray(weighted, dtype=float)
@@ -208,9 +385,31 @@ def continuous_comfort(weighted: np.ndarray, dt: float, window_s: float = EN1229
 
 
 def mean_comfort_lateral(weighted_lateral: np.ndarray, dt: float, window_s: float = EN12299_WINDOW_S) -> float:
-    """The lateral part of EN 12299's ``N_MV``: ``6 a_YP95``, the 95th percentile of the rms values of
-    the Wd-weighted lateral acceleration over consecutive ``window_s`` windows (the standard takes
-    sixty of them, 5 min; shorter records give fewer windows)."""
+    """The lateral part of EN 12299's ``N_MV``: ``6 a_YP95``.
+
+    ``a_YP95`` is the 95th percentile of the rms values of the Wd-weighted lateral acceleration
+    over consecutive ``window_s`` windows (the standard takes sixty of them, 5 min; shorter
+    records give fewer windows; a part window at the end is left out).
+
+    Parameters
+    ----------
+    weighted_lateral : numpy.ndarray of shape (n,)
+        The Wd-weighted lateral floor acceleration, m/s^2 (:func:`weight_signal`).
+    dt : float
+        The sampling interval, s; positive.
+    window_s : float, optional
+        The rms window, s; default :data:`EN12299_WINDOW_S` (5 s).
+
+    Returns
+    -------
+    float
+        The lateral mean comfort ``N_MV``, dimensionless.
+
+    Raises
+    ------
+    SimulationError
+        If ``dt`` is not a finite positive number, or the signal is shorter than one window.
+    """
     dt = as_positive("time step", dt, "s", SimulationError)
     length = round(window_s / dt)
     x = np.asarray(weighted_lateral, dtype=float)

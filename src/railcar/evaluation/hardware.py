@@ -35,16 +35,16 @@ from typing import Any
 import numpy as np
 
 from ..controllers import Controller, DigitalImplementation, minimum_sample_rate, sampled_loop, simulate_digital_loop
-from ..controllers.base import MIN_DECAY_RATE_PER_S, check_plant_fits
+from ..controllers.base import MIN_DECAY_RATE_PER_S, check_controller, check_plant_fits
 from ..controllers.sampled import STABLE, TOO_SLOW
 from ..dynamics import RailcarPlant, wheelset_delays
 from ..dynamics.actuator import Actuator
 from ..dynamics.assembly import DOF_NAMES, actuator_force_distribution
-from ..errors import DigitalImplementationError
+from ..errors import DigitalImplementationError, DisturbanceError, InterconnectionError
 from ..excitation import BandLimitedNoise, wheelset_signals
 from ..lti import SimulationResult, delay_margin, disk_margin, loop_at_a_time
 from ..lti.margins import cached_response, sampled_delay_margin, sampled_frequencies
-from ..units import as_non_negative
+from ..units import as_instance, as_non_negative, as_positive
 from .metrics import rms, run_metrics
 
 __all__ = ["DEFAULT_HARDWARE", "Hardware", "LoopPerformance", "PerformanceRun", "PracticalFigures", "actuator_strokes",
@@ -62,15 +62,44 @@ DISTURBANCE_NOISE_INTERVAL_S = 1.0e-3
 
 @dataclass(frozen=True)
 class Hardware:
-    """The constraints of a real vehicle: the actuators (``None``: the paper's ideal force) and the
-    digital implementation (sample rate, delay, discretisation, force limit, sensor noise, and the
-    options off by default: force rate limit, sensor quantisation, actuator stroke limit)."""
+    """The constraints of a real vehicle: the actuators and the digital implementation.
+
+    The actuators (``None``: the paper's ideal force) and the digital implementation (sample
+    rate, delay, discretisation, force limit, sensor noise, and the options off by default: force
+    rate limit, sensor quantisation, actuator stroke limit).
+
+    Parameters
+    ----------
+    actuator : Actuator or None, optional
+        The actuator model of every wheelset (:class:`~railcar.dynamics.actuator.Actuator`); default
+        ``Actuator()``, a 20 Hz first-order actuator; ``None``: the paper's ideal force.
+    implementation : DigitalImplementation, optional
+        How the controller runs (:class:`~railcar.controllers.DigitalImplementation`); default
+        ``DigitalImplementation()``: 1 kHz, one sample of delay, zero-order hold, 10 kN force limit,
+        micrometre sensor noise.
+    """
 
     actuator: Actuator | None = field(default_factory=Actuator)
     implementation: DigitalImplementation = field(default_factory=DigitalImplementation)
 
     def plant(self, plant: RailcarPlant) -> RailcarPlant:
-        """``plant`` with these actuators."""
+        """``plant`` with these actuators.
+
+        Parameters
+        ----------
+        plant : RailcarPlant
+            The plant (its vehicle, speed and sensors are kept).
+
+        Returns
+        -------
+        RailcarPlant
+            ``plant.with_actuator(actuator)``: the same plant built again with :attr:`actuator`.
+
+        Raises
+        ------
+        ValidationError
+            If :attr:`actuator` is neither an ``Actuator`` nor ``None``.
+        """
         return plant.with_actuator(self.actuator)
 
     def to_dict(self) -> dict[str, Any]:
@@ -112,8 +141,25 @@ def stroke_figures(plant: RailcarPlant, states: np.ndarray, stroke_limit_m: floa
 
 
 def loop_response(controller: Controller, plant: RailcarPlant):
-    """``w -> L(j w) = -K(j w) G(j w)``: the loop broken at the actuator commands, negative-feedback
-    convention, with the controller evaluated as accurately as it allows and the plant directly."""
+    """``w -> L(j w) = -K(j w) G(j w)``: the loop broken at the actuator commands.
+
+    Negative-feedback convention, with the controller evaluated as accurately as it allows
+    (its ``frequency_response``) and the plant directly (``C (j w I - A)^-1 B``). Nothing is
+    checked here: the controller must fit the plant (:func:`railcar.controllers.base.check_plant_fits`).
+
+    Parameters
+    ----------
+    controller : Controller
+        The continuous controller (from the plant's measured outputs to its control inputs).
+    plant : RailcarPlant
+        The continuous plant (its ``A``, ``B``, ``C``).
+
+    Returns
+    -------
+    callable
+        ``response(w)``: for a frequency ``w`` in rad/s, the return ratio ``L(j w)``, a complex
+        ``numpy.ndarray`` of shape (4, 4), dimensionless (N per N).
+    """
     A, B, C = plant.A, plant.B, plant.C
     identity = np.eye(A.shape[0])
 
@@ -171,7 +217,77 @@ class PracticalFigures:
     ``unstable``); ``delay_margin_s``, ``delay_margin_samples``, ``disk_margin`` and
     ``loop_at_a_time`` are the sampled loop's (as built), ``continuous_delay_margin_s`` the
     continuous controller's on the continuous plant. Margins are 0 (delay) and ``None`` (disk) for a
-    loop that does not decay; the noise force and the performance only for a stable one."""
+    loop that does not decay; the noise force and the performance only for a stable one.
+
+    Parameters
+    ----------
+    controller : str
+        The controller's name.
+    layout : str
+        Its sensor layout.
+    continuous_stable : bool
+        Whether the continuous controller stabilises the continuous plant (with the actuators).
+    spectral_radius : float
+        The sampled loop's spectral radius, dimensionless (below 1: it decays).
+    sampled_stable : bool
+        Whether ``sampled_verdict`` is ``stable``.
+    noise_force_rms_n : float or None
+        The rms force the sensor noise alone causes, the largest over the actuators, N; ``None``
+        unless the sampled loop is stable.
+    high_frequency_gain : float
+        The 2-norm of the controller's response at the Nyquist frequency, N per unit of the measured
+        signals (N/m for displacement sensors).
+    feedthrough_gain : float
+        The 2-norm of the controller's ``D``, in the same units.
+    delay_margin_s : float or None
+        The sampled loop's delay margin, s: 0 for a loop that does not decay, ``None`` when no
+        delay destabilises it.
+    delay_margin_frequency_rad_s : float or None
+        The frequency that sets it, rad/s; ``None`` without one.
+    disk_margin : float or None
+        The sampled loop's balanced disk margin ``alpha`` for all channels at once, dimensionless;
+        ``None`` for a loop that does not decay (or an infinite margin).
+    disk_gain_margin : tuple of float or None
+        The gain factors ``(low, high)`` it guarantees, dimensionless (``high`` ``inf`` when
+        unbounded); ``None`` with ``disk_margin``.
+    disk_phase_margin_deg : float or None
+        The phase change it guarantees, degrees; ``None`` with ``disk_margin``.
+    loop_at_a_time : list of dict
+        One dict per actuator, the others' loops closed: ``gain_margin`` (dimensionless),
+        ``phase_margin_deg`` (degrees), ``delay_margin_s`` (s), ``delay_margin_samples`` and
+        ``disk_margin`` (dimensionless), each ``None`` when infinite; empty for a loop that does not
+        decay.
+    min_sample_rate_hz : float or None
+        The lowest sample rate from which the loop is stable in the same sense, Hz; ``None`` when it
+        was not searched or the loop is not stable at the highest rate scanned.
+    performance : LoopPerformance or None
+        The run of the paper's disturbance through the loop as built; ``None`` unless the sampled
+        loop is stable and the run stays in the linear model (``note`` says why not).
+    hardware : dict
+        The hardware's settings (``Hardware.to_dict()``), SI units named in the keys.
+    sampled_verdict : str, optional
+        ``stable`` (default), ``too slow`` or ``unstable`` (module docstring).
+    sampled_decay_rate_per_s : float or None, optional
+        The sampled loop's slowest decay rate, 1/s (negative: it grows); ``None`` when infinite.
+    slowest_time_constant_s : float or None, optional
+        Its time constant, s; ``None`` when it does not decay.
+    min_decay_rate_per_s : float, optional
+        The decay rate required of a stable loop, 1/s; default
+        :data:`~railcar.controllers.base.MIN_DECAY_RATE_PER_S`.
+    delay_margin_samples : float or None, optional
+        The sampled delay margin in samples, dimensionless (0 for a loop that does not decay).
+    delay_margin_whole_samples : int or None, optional
+        The most whole samples of extra delay the loop keeps stable with; ``None``: any number.
+    continuous_delay_margin_s : float or None, optional
+        The continuous controller's delay margin on the continuous plant, s (0 when that loop is
+        unstable, ``None`` when infinite).
+    continuous_delay_margin_frequency_rad_s : float or None, optional
+        The frequency that sets it, rad/s.
+    note : str, optional
+        Why there is no ``performance`` (empty when there is).
+    run : SimulationResult or None, optional
+        The performance run's signals (not compared, not in ``to_dict()``); ``None`` without one.
+    """
 
     controller: str
     layout: str
@@ -227,9 +343,64 @@ def practical_figures(controller: Controller, hardware: Hardware = DEFAULT_HARDW
     car ``target_peak_displacement_m`` (the paper's 5 mm) on the same samples of the same
     realisation, so that every controller meets the same force. ``None`` when the sampled loop is
     not stable.
+
+    Parameters
+    ----------
+    controller : Controller
+        The continuous controller (:class:`~railcar.controllers.Controller`).
+    hardware : Hardware, optional
+        The actuators and the digital implementation; default :data:`DEFAULT_HARDWARE`.
+    plant : RailcarPlant or None, optional
+        The plant to evaluate on, with its actuators; it must measure and actuate the design
+        plant's signals. ``None`` (default): the controller's design plant with ``hardware``'s
+        actuators.
+    duration_s : float, optional
+        The duration of the performance run, s; default 10 s.
+    seed : int, optional
+        The seed of the disturbance's realisation, 0 or more; default 0.
+    target_peak_displacement_m : float, optional
+        The passive car's peak front wheelset displacement the disturbance is scaled to, m; default
+        5e-3 (the paper's 5 mm). Used when ``disturbance_scale_n`` is ``None``.
+    disturbance_scale_n : float or None, optional
+        The disturbance's scale, N per unit of the noise; ``None`` (default): from
+        ``target_peak_displacement_m``.
+    rate_search : bool, optional
+        Whether to search the minimum sample rate (:func:`~railcar.controllers.minimum_sample_rate`);
+        default True.
+    min_decay_rate_per_s : float, optional
+        The decay rate the sampled loop must reach to be stable, 1/s, 0 or more; default
+        :data:`~railcar.controllers.base.MIN_DECAY_RATE_PER_S` (0.1 1/s).
+
+    Returns
+    -------
+    PracticalFigures
+        The sampled loop's verdict, noise force, gains, margins, minimum sample rate and
+        performance (SI units).
+
+    Raises
+    ------
+    DigitalImplementationError
+        If ``hardware`` is not a :class:`Hardware`, ``min_decay_rate_per_s`` is negative or not
+        finite, or the implementation cannot be sampled or discretised as asked
+        (:func:`~railcar.controllers.sampled_loop`).
+    InterconnectionError
+        If ``controller`` is not a controller, or ``plant`` is not a plant or does not measure and
+        actuate the design plant's signals.
+    SimulationError
+        If the sampled loop is stable and ``duration_s`` is not a finite positive number.
+    DisturbanceError
+        If ``target_peak_displacement_m`` or ``disturbance_scale_n`` (when given) is not a finite
+        positive number (checked first, whatever the loop), or the sampled loop is stable and
+        ``seed`` is not an integer 0 or more.
     """
+    check_controller(controller, InterconnectionError)
+    as_instance("hardware", hardware, Hardware, "a railcar.evaluation.Hardware", DigitalImplementationError)
     min_decay_rate_per_s = as_non_negative("minimum decay rate", min_decay_rate_per_s, "1/s",
                                            DigitalImplementationError)
+    target_peak_displacement_m = as_positive("target peak displacement", target_peak_displacement_m, "m",
+                                             DisturbanceError)
+    if disturbance_scale_n is not None:
+        disturbance_scale_n = as_positive("disturbance scale", disturbance_scale_n, "N", DisturbanceError)
     evaluation = hardware.plant(controller.plant) if plant is None else check_plant_fits(controller, plant)
     implementation = hardware.implementation
     continuous = controller.closed_loop(evaluation)

@@ -136,8 +136,9 @@ class NonlinearLoop:
     SpeedError
         If ``speed`` is a number that is not finite and positive.
     SimulationError
-        If ``force_limit_n`` is not positive, or ``controller`` was not designed for a railcar plant
-        (or for one with fewer states than the car).
+        If ``force_limit_n`` is not ``None`` or a finite positive number (a string, a bool, NaN,
+        infinity), or ``controller`` was not designed for a railcar plant (or for one with fewer
+        states than the car).
     """
 
     def __init__(self, car: NonlinearCar, speed: SpeedLike, controller: Controller | None = None,
@@ -148,9 +149,8 @@ class NonlinearLoop:
         self.speed = speed if callable(speed) else SpeedRamp(as_speed(speed))
         self.controller = controller
         self.disturbance, self.track = disturbance, track
-        if force_limit_n is not None and not force_limit_n > 0.0:
-            raise SimulationError(f"the force limit must be positive, got {force_limit_n!r} N")
-        self.force_limit_n = force_limit_n
+        self.force_limit_n = (None if force_limit_n is None
+                              else as_positive("force limit", force_limit_n, "N", SimulationError))
         model = car.model
         self.disturbance_input = car.inverse_mass[:, None] * model.disturbance_force_input
         self.kernel: tuple | None = None

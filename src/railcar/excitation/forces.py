@@ -77,7 +77,27 @@ def _set_checked(instance: object, **values: object) -> None:
 
 def check_band(band_hz: object, error: type[ValidationError] = DisturbanceError) -> tuple[float, float]:
     """A frequency band ``(low, high)`` in Hz as two floats, or ``error`` unless two finite frequencies
-    ``0 < low < high`` (the band of :class:`BandLimitedNoise`, and of a study that makes one)."""
+    ``0 < low < high`` (the band of :class:`BandLimitedNoise`, and of a study that makes one).
+
+    Parameters
+    ----------
+    band_hz : tuple of (float, float)
+        The band's lower and upper edge, Hz.
+    error : type, optional
+        The :class:`~railcar.errors.ValidationError` subclass to raise. Default
+        :class:`~railcar.errors.DisturbanceError`.
+
+    Returns
+    -------
+    tuple of (float, float)
+        ``(low, high)``, Hz.
+
+    Raises
+    ------
+    railcar.errors.DisturbanceError
+        (or the given ``error``) ``band_hz`` that is not two finite positive numbers with
+        ``low < high``.
+    """
     try:
         low, high = band_hz  # type: ignore[misc]
     except (TypeError, ValueError):
@@ -96,7 +116,23 @@ def butterworth_bandpass(order: int, low_rad_s: float, high_rad_s: float
     ``-exp(j pi m / (2 order))``, ``m = 1 - order, 3 - order, ..., order - 1``, mapped by
     ``s -> (s^2 + w0^2) / (s B)`` (``w0^2`` the edges' product, ``B`` their difference), with
     ``order`` zeros at the origin and the gain ``B^order``; the controllable canonical form of its
-    polynomials (what scipy's ``butter`` and ``zpk2ss`` give, without importing scipy.signal)."""
+    polynomials (what scipy's ``butter`` and ``zpk2ss`` give, without importing scipy.signal).
+
+    Parameters
+    ----------
+    order : int
+        The order of the low-pass prototype, at least 1 (the band-pass has ``2 order`` states).
+    low_rad_s : float
+        Lower band edge (-3 dB), rad/s.
+    high_rad_s : float
+        Upper band edge (-3 dB), rad/s, above ``low_rad_s``.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        ``(A, B, C, D)`` of shapes ``(2 order, 2 order)``, ``(2 order, 1)``, ``(1, 2 order)`` and
+        ``(1, 1)``; time in s, unit gain (dimensionless) at the centre frequency ``w0``.
+    """
     m = np.arange(1 - order, order, 2)
     prototype = -np.exp(1j * np.pi * m / (2 * order))
     centre_squared, width = low_rad_s * high_rad_s, high_rad_s - low_rad_s
@@ -124,7 +160,35 @@ class BandLimitedNoise:
     ``duration`` and ``noise_interval`` (the hold of the noise samples) in s, ``band_hz`` in Hz.
 
     ``amplitude`` multiplies the filter output (unit-variance noise samples); use
-    :meth:`scaled` to change it.
+    :meth:`scaled` to change it. Calling the noise at times ``t`` (s, an array or a number) gives
+    ``d(t)`` in N: zero before 0, a :class:`~railcar.errors.DisturbanceError` beyond ``duration``.
+
+    Parameters
+    ----------
+    duration : float
+        The length of the realisation, s (positive).
+    band_hz : tuple of (float, float), optional
+        The band-pass edges (-3 dB), Hz, with ``0 < low < high`` and ``high`` below a quarter of
+        the noise rate ``1 / noise_interval``. Default :data:`DEFAULT_BAND_HZ` (0.5 to 10 Hz,
+        the paper's).
+    order : int, optional
+        The order of the Butterworth low-pass prototype, at least 1 (the band-pass is of order
+        ``2 order``). Default :data:`DEFAULT_ORDER` (2).
+    seed : int, optional
+        The seed of the noise samples (numpy's ``default_rng``), at least 0. Default 0.
+    noise_interval : float, optional
+        How long each noise sample is held, s (positive). Default :data:`DEFAULT_NOISE_INTERVAL`
+        (1 ms).
+    amplitude : float, optional
+        The factor on the filter output, N per unit-variance noise sample (finite, may be
+        negative). Default 1.
+
+    Raises
+    ------
+    railcar.errors.DisturbanceError
+        A duration or noise interval that is not positive, an invalid band or one too close to
+        the noise rate, an order below 1, a negative seed, a non-finite amplitude, or a
+        realisation too long to fit in memory.
     """
 
     duration: float
@@ -163,7 +227,26 @@ class BandLimitedNoise:
         object.__setattr__(self, "_filter", (A, B, C, float(D[0, 0]), samples, states))
 
     def scaled(self, factor: float) -> BandLimitedNoise:
-        """The same realisation with its amplitude multiplied by ``factor``."""
+        """The same realisation with its amplitude multiplied by ``factor``.
+
+        Parameters
+        ----------
+        factor : float
+            The factor on ``amplitude``, dimensionless.
+
+        Returns
+        -------
+        BandLimitedNoise
+            The noise of the same duration, band, order, seed and noise interval, amplitude
+            ``amplitude * factor``.
+
+        Raises
+        ------
+        railcar.errors.DisturbanceError
+            A ``factor`` that is not a finite real number (a string, a bool, ``None``, NaN), or a
+            product ``amplitude * factor`` that is not finite.
+        """
+        factor = as_finite("scale factor", factor, "", DisturbanceError)
         return BandLimitedNoise(self.duration, self.band_hz, self.order, self.seed, self.noise_interval,
                                 self.amplitude * factor)
 
@@ -202,7 +285,22 @@ def _zoh(A: np.ndarray, B: np.ndarray, delta: float) -> tuple[np.ndarray, np.nda
 
 @dataclass(frozen=True)
 class StepDisturbance:
-    """``amplitude`` N from ``start`` s on."""
+    """``amplitude`` N from ``start`` s on.
+
+    Calling it at times ``t`` (s) gives ``amplitude`` where ``t >= start``, zero elsewhere, N.
+
+    Parameters
+    ----------
+    amplitude : float
+        The step's height, N (finite).
+    start : float, optional
+        When the step begins, s (non-negative). Default 0.
+
+    Raises
+    ------
+    railcar.errors.DisturbanceError
+        A non-finite amplitude or a negative start.
+    """
 
     amplitude: float
     start: float = 0.0
@@ -218,7 +316,27 @@ class StepDisturbance:
 
 @dataclass(frozen=True)
 class SineSweep:
-    """A linear sine sweep from ``f0`` to ``f1`` Hz over ``duration`` s (zero outside), amplitude in N."""
+    """A linear sine sweep from ``f0`` to ``f1`` Hz over ``duration`` s (zero outside), amplitude in N.
+
+    Calling it at times ``t`` (s) gives ``amplitude sin(2 pi (f0 t + (f1 - f0) t^2 / (2 duration)))``
+    for ``0 <= t <= duration``, zero elsewhere, N.
+
+    Parameters
+    ----------
+    amplitude : float
+        The sine's amplitude, N (finite).
+    f0 : float
+        The frequency at ``t = 0``, Hz (non-negative).
+    f1 : float
+        The frequency at ``t = duration``, Hz (non-negative).
+    duration : float
+        The sweep's length, s (positive).
+
+    Raises
+    ------
+    railcar.errors.DisturbanceError
+        A non-finite amplitude, a negative frequency or a duration that is not positive.
+    """
 
     amplitude: float
     f0: float
@@ -240,7 +358,25 @@ class SineSweep:
 
 @dataclass(frozen=True)
 class GustPulse:
-    """A lateral "1 - cos" pulse of ``length`` s starting at ``start`` s, peak ``amplitude`` N."""
+    """A lateral "1 - cos" pulse of ``length`` s starting at ``start`` s, peak ``amplitude`` N.
+
+    Calling it at times ``t`` (s) gives ``amplitude (1 - cos(2 pi (t - start) / length)) / 2`` for
+    ``start <= t <= start + length``, zero elsewhere, N.
+
+    Parameters
+    ----------
+    amplitude : float
+        The pulse's peak, N (finite).
+    length : float
+        The pulse's duration, s (positive).
+    start : float, optional
+        When the pulse begins, s (non-negative). Default 0.
+
+    Raises
+    ------
+    railcar.errors.DisturbanceError
+        A non-finite amplitude, a length that is not positive or a negative start.
+    """
 
     amplitude: float
     length: float
@@ -260,7 +396,30 @@ class GustPulse:
 def wheelset_signals(disturbance: Disturbance, time: np.ndarray, delays: Mapping[str, float]
                      ) -> np.ndarray:
     """Columns ``d(t - tau_j)`` at the times ``time`` (s) for the wheelsets in ``delays`` (s, in their
-    order, :func:`railcar.dynamics.wheelset_delays`), shape ``(N, 4)``."""
+    order, :func:`railcar.dynamics.wheelset_delays`).
+
+    Parameters
+    ----------
+    disturbance : callable
+        The force on the front wheelset, ``d(t)`` in N for times in s
+        (:class:`~railcar.excitation.forces.Disturbance`).
+    time : numpy.ndarray of shape (N,)
+        The times, s (no NaN).
+    delays : mapping of str to float
+        Wheelset name to its delay ``tau_j`` behind the front wheelset, s (non-negative), in the
+        order of the columns; not empty.
+
+    Returns
+    -------
+    numpy.ndarray of shape (N, len(delays))
+        Column j is ``d(time - tau_j)``, N (``(N, 4)`` for the car's four wheelsets).
+
+    Raises
+    ------
+    railcar.errors.DisturbanceError
+        A ``disturbance`` that cannot be called, ``delays`` that is not a non-empty mapping or
+        holds a negative or non-finite delay, or times that are not numbers or hold a NaN.
+    """
     as_callable("disturbance", disturbance, DisturbanceError, "a function of time (s)")
     if not isinstance(delays, Mapping) or not delays:
         raise DisturbanceError(f"delays must map wheelsets to their delays (s), got {shown(delays)}")

@@ -82,7 +82,22 @@ class TrackSpectrum(Protocol):
 
 @dataclass(frozen=True)
 class ERRISpectrum:
-    """ERRI B176 lateral alignment, ``level`` ``low`` or ``high`` (docs/references.md, section 3)."""
+    """ERRI B176 lateral alignment, ``level`` ``low`` or ``high`` (docs/references.md, section 3).
+
+    ``S = A Omega_c^2 / ((Omega^2 + Omega_r^2)(Omega^2 + Omega_c^2))`` in m^2/(rad/m) of ``Omega``
+    in rad/m, with ``A`` of the level (``A_M_RAD``, m rad), ``Omega_c`` = ``OMEGA_C`` and
+    ``Omega_r`` = ``OMEGA_R`` (rad/m); its ``name`` is ``erri-<level>``.
+
+    Parameters
+    ----------
+    level : str, optional
+        ``"low"`` (a well-kept high-speed line) or ``"high"``. Default ``"low"``.
+
+    Raises
+    ------
+    railcar.errors.DisturbanceError
+        ``level`` that is neither ``"low"`` nor ``"high"``.
+    """
 
     level: str = "low"
     name: str = field(init=False)
@@ -105,7 +120,22 @@ class ERRISpectrum:
 @dataclass(frozen=True)
 class FRASpectrum:
     """US FRA lateral alignment of track class 1 (worst) to 6 (best), docs/references.md, section 3
-    (marked there as unverified but for class 6)."""
+    (marked there as unverified but for class 6).
+
+    ``S = k A Omega_c^2 / (Omega^2 (Omega^2 + Omega_c^2))`` in m^2/(rad/m) of ``Omega`` in rad/m,
+    with ``k`` = ``K`` = 0.25, ``A`` of the class (``A_CM2_RAD_M``, cm^2 rad/m, converted to SI)
+    and ``Omega_c`` = ``OMEGA_C`` (rad/m); its ``name`` is ``fra-<class>``.
+
+    Parameters
+    ----------
+    track_class : int, optional
+        The FRA track class, 1 to 6. Default 6.
+
+    Raises
+    ------
+    railcar.errors.DisturbanceError
+        ``track_class`` that is not an integer from 1 to 6.
+    """
 
     track_class: int = 6
     name: str = field(init=False)
@@ -131,7 +161,17 @@ class FRASpectrum:
 @dataclass(frozen=True)
 class ChineseSpectrum:
     """Chinese high-speed ballastless track alignment (TB/T 3352-2014, docs/references.md, section 3,
-    marked there as unverified): ``S(n) = A / n^k`` in mm^2/(cycle/m), n in cycles/m."""
+    marked there as unverified): ``S(n) = A / n^k`` in mm^2/(cycle/m), n in cycles/m.
+
+    ``A`` and ``k`` are piecewise, with breaks at ``BREAKS`` (cycles/m); called with ``Omega`` in
+    rad/m it returns the PSD converted to m^2/(rad/m). The published range is ``VALID_CYCLES_M``
+    (0.005 to 0.5 cycles/m).
+
+    Parameters
+    ----------
+    name : str, optional
+        The spectrum's name. Default ``"china"``.
+    """
 
     name: str = "china"
 
@@ -150,7 +190,25 @@ class ChineseSpectrum:
 
 @dataclass(frozen=True)
 class TabulatedSpectrum:
-    """A user's table of ``(Omega [rad/m], S [m^2/(rad/m)])``, interpolated log-log (zero outside)."""
+    """A user's table of ``(Omega [rad/m], S [m^2/(rad/m)])``, interpolated log-log (zero outside).
+
+    Parameters
+    ----------
+    spatial_frequency_rad_m : tuple of float
+        The table's spatial frequencies ``Omega``, rad/m: finite, positive and increasing, at
+        least two.
+    psd_m2_per_rad_m : tuple of float
+        The one-sided PSD at each frequency, m^2/(rad/m): finite and positive, as many as the
+        frequencies.
+    name : str, optional
+        The spectrum's name. Default ``"table"``.
+
+    Raises
+    ------
+    railcar.errors.DisturbanceError
+        Columns that are not numbers, not one-dimensional of the same length with at least two
+        rows, not finite and positive, or frequencies that do not increase.
+    """
 
     spatial_frequency_rad_m: tuple[float, ...]
     psd_m2_per_rad_m: tuple[float, ...]
@@ -168,7 +226,26 @@ class TabulatedSpectrum:
 
     @classmethod
     def from_csv(cls, path: str | os.PathLike[str]) -> TabulatedSpectrum:
-        """Read ``spatial_frequency_rad_m,psd_m2_per_rad_m`` rows (a header line is skipped)."""
+        """Read ``spatial_frequency_rad_m,psd_m2_per_rad_m`` rows (a header line is skipped).
+
+        Blank lines and lines starting with ``#`` are skipped too.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The CSV file (UTF-8): rad/m in the first column, m^2/(rad/m) in the second.
+
+        Returns
+        -------
+        TabulatedSpectrum
+            The table, named by the file's stem.
+
+        Raises
+        ------
+        railcar.errors.DisturbanceError
+            A file that does not exist or cannot be read, a line (but the first) that is not two
+            finite numbers, fewer than two rows, or a table the class refuses.
+        """
         rows = _read_csv(path, 2)
         return cls(tuple(r[0] for r in rows), tuple(r[1] for r in rows), name=Path(path).stem)
 
@@ -188,6 +265,7 @@ class PeriodogramSpectrum(TabulatedSpectrum):
 
     @property
     def own_grid_rad_m(self) -> np.ndarray:
+        """The stretch's own spatial frequencies, rad/m: the points to integrate the periodogram on."""
         return np.asarray(self.spatial_frequency_rad_m)
 
 
@@ -239,7 +317,13 @@ _NUMBERED = re.compile(r"(?P<stem>.*\D)(?P<number>\d+)")
 
 
 def track_spectrum_names() -> tuple[str, ...]:
-    """The names of the bundled track spectra (:data:`TRACK_SPECTRA`, docs/references.md, section 3)."""
+    """The names of the bundled track spectra (:data:`TRACK_SPECTRA`, docs/references.md, section 3).
+
+    Returns
+    -------
+    tuple of str
+        The names, in the order of :data:`TRACK_SPECTRA`.
+    """
     return tuple(TRACK_SPECTRA)
 
 
@@ -270,7 +354,18 @@ def track_names_text(files: bool = True) -> str:
     """The bundled track spectra for help and error messages, from :data:`TRACK_SPECTRA`
     (docs/references.md, section 3): ``"erri-low, erri-high, fra-1 .. fra-6, china, or a CSV file"``,
     consecutive numbered names as a range; ``files=False`` leaves out the CSV file
-    (``"erri-low, erri-high, fra-1 .. fra-6, china"``)."""
+    (``"erri-low, erri-high, fra-1 .. fra-6, china"``).
+
+    Parameters
+    ----------
+    files : bool, optional
+        End the list with "or a CSV file". Default ``True``.
+
+    Returns
+    -------
+    str
+        The names, comma separated.
+    """
     items = _name_items(track_spectrum_names())
     if not files:
         return ", ".join(items)
@@ -281,7 +376,26 @@ def track_names_text(files: bool = True) -> str:
 def track_spectrum(name: str | os.PathLike[str]) -> TrackSpectrum:
     """A bundled spectrum by its name in :data:`TRACK_SPECTRA` (blanks around it and letter case do not
     matter; the names: :func:`track_names_text`, docs/references.md, section 3), else a CSV table's
-    path (:meth:`TabulatedSpectrum.from_csv`)."""
+    path (:meth:`TabulatedSpectrum.from_csv`).
+
+    Parameters
+    ----------
+    name : str or os.PathLike
+        A bundled spectrum's name (``"erri-low"``, ``"fra-6"``, ``"china"``, ...) or the path of an
+        existing CSV spectrum table.
+
+    Returns
+    -------
+    TrackSpectrum
+        The spectrum: a callable of the spatial frequency (rad/m) giving the one-sided PSD,
+        m^2/(rad/m), with a ``name``.
+
+    Raises
+    ------
+    railcar.errors.DisturbanceError
+        ``name`` that is not a str or path, names neither a bundled spectrum nor an existing
+        file, or a table that cannot be read (:meth:`TabulatedSpectrum.from_csv`).
+    """
     if not isinstance(name, str | os.PathLike):
         raise DisturbanceError(f"a track is named by a string (or a CSV file's path), got {shown(name)}")
     name = os.fspath(name)
@@ -324,7 +438,31 @@ def _spectrum_values(spectrum: object, grid: np.ndarray) -> np.ndarray:
 class TrackIrregularity:
     """One seeded realisation of a spectrum: ``y(x) = sum_k a_k cos(Omega_k x + phi_k)`` over the band
     of wavelengths ``band_wavelengths_m`` (``components`` cosines, log-spaced; amplitudes
-    ``sqrt(2 S dOmega)`` so that the rms is the spectrum's over the band)."""
+    ``sqrt(2 S dOmega)`` so that the rms is the spectrum's over the band).
+
+    Construction sets ``frequencies`` (the ``Omega_k``, rad/m), ``amplitudes`` (the ``a_k``, m)
+    and ``phases`` (the ``phi_k``, rad, uniform on [0, 2 pi) from the seed).
+
+    Parameters
+    ----------
+    spectrum : TrackSpectrum
+        The one-sided spatial PSD, m^2/(rad/m), of the spatial frequency in rad/m (for example
+        :func:`track_spectrum`'s); finite and non-negative over the band.
+    band_wavelengths_m : tuple of (float, float), optional
+        The shortest and longest wavelength kept, m, the shorter first. Default
+        :data:`DEFAULT_BAND_WAVELENGTHS_M` (3 to 150 m).
+    components : int, optional
+        The number of cosines, at least 2. Default :data:`DEFAULT_COMPONENTS` (2000).
+    seed : int, optional
+        The seed of the phases (numpy's ``default_rng``), at least 0. Default 0.
+
+    Raises
+    ------
+    railcar.errors.DisturbanceError
+        A band that is not two positive wavelengths, the shorter first, ``components`` below 2, a
+        negative seed, or a spectrum that is not a function giving finite, non-negative values
+        over the band.
+    """
 
     spectrum: TrackSpectrum
     band_wavelengths_m: tuple[float, float] = DEFAULT_BAND_WAVELENGTHS_M
@@ -351,14 +489,42 @@ class TrackIrregularity:
 
     @property
     def band_rad_m(self) -> tuple[float, float]:
+        """The band as spatial frequencies ``(2 pi / long, 2 pi / short)``, rad/m."""
         return 2 * np.pi / self.band_wavelengths_m[1], 2 * np.pi / self.band_wavelengths_m[0]
 
     def rms_m(self) -> float:
-        """The rms the synthesis holds, ``sqrt(sum a_k^2 / 2)`` (m)."""
+        """The rms the synthesis holds, ``sqrt(sum a_k^2 / 2)`` (m).
+
+        Returns
+        -------
+        float
+            The rms alignment over the band, m.
+        """
         return float(np.sqrt(np.sum(self.amplitudes**2) / 2))
 
     def value(self, position_m: np.ndarray, derivative: int = 0) -> np.ndarray:
-        """``d^k y / dx^k`` at the positions (m): exact, term by term."""
+        """``d^k y / dx^k`` at the positions (m): exact, term by term.
+
+        Parameters
+        ----------
+        position_m : numpy.ndarray or float
+            The positions along the track, m.
+        derivative : int, optional
+            The order ``k`` of the spatial derivative, an integer 0 or more. Default 0: the
+            alignment itself.
+
+        Returns
+        -------
+        numpy.ndarray or float
+            The alignment's ``k``-th derivative at each position, m/m^k (m for ``k = 0``), of the
+            shape of ``position_m`` (a float for a scalar position).
+
+        Raises
+        ------
+        railcar.errors.DisturbanceError
+            A ``derivative`` that is not an integer 0 or more.
+        """
+        derivative = as_integer("derivative order", derivative, minimum=0, error=DisturbanceError)
         x = np.atleast_1d(np.asarray(position_m, dtype=float))
         out = np.zeros_like(x)
         scale = self.amplitudes * self.frequencies**derivative
@@ -371,8 +537,34 @@ class TrackIrregularity:
     def wheelset_signals(self, time_s: np.ndarray, speed_m_s: float, delays_s: Sequence[float],
                          derivative: int = 0) -> np.ndarray:
         """``d^k/dt^k y_t(v (t - tau_j))`` for each wheelset j, ``(N, len(delays))``: the time derivative
-        is ``v^k`` times the spatial one."""
+        is ``v^k`` times the spatial one.
+
+        Parameters
+        ----------
+        time_s : numpy.ndarray of shape (N,)
+            The times, s.
+        speed_m_s : float
+            The vehicle's speed ``v``, m/s (positive).
+        delays_s : sequence of float
+            Each wheelset's delay ``tau_j`` behind the front wheelset, s
+            (:func:`railcar.dynamics.wheelset_delays`), in the order of the columns.
+        derivative : int, optional
+            The order ``k`` of the time derivative. Default 0: the alignment itself.
+
+        Returns
+        -------
+        numpy.ndarray of shape (N, len(delays_s))
+            Column j is the alignment under wheelset j (m) or its ``k``-th time derivative
+            (m/s^k).
+
+        Raises
+        ------
+        railcar.errors.DisturbanceError
+            A speed that is not a finite positive number, or a ``derivative`` that is not an
+            integer 0 or more.
+        """
         speed = as_positive("speed", speed_m_s, "m/s", DisturbanceError)
+        derivative = as_integer("derivative order", derivative, minimum=0, error=DisturbanceError)
         t = np.asarray(time_s, dtype=float)
         return np.column_stack([speed**derivative * self.value(speed * (t - tau), derivative) for tau in delays_s])
 
@@ -380,7 +572,23 @@ class TrackIrregularity:
 @dataclass(frozen=True)
 class MeasuredTrack:
     """A measured alignment, ``(position [m], alignment [m])`` rows, as a cubic spline: its value and
-    derivatives are those of the spline (zero alignment outside the measured stretch)."""
+    derivatives are those of the spline (zero alignment outside the measured stretch).
+
+    Parameters
+    ----------
+    positions_m : tuple of float
+        The measured positions along the track, m: finite and increasing, at least four.
+    alignment_m : tuple of float
+        The lateral alignment at each position, m: finite, as many as the positions.
+    name : str, optional
+        The track's name. Default ``"measured"``.
+
+    Raises
+    ------
+    railcar.errors.DisturbanceError
+        Columns that are not finite numbers, not one-dimensional of the same length, fewer than
+        four rows, or positions that do not increase.
+    """
 
     positions_m: tuple[float, ...]
     alignment_m: tuple[float, ...]
@@ -397,10 +605,51 @@ class MeasuredTrack:
 
     @classmethod
     def from_csv(cls, path: str | os.PathLike[str]) -> MeasuredTrack:
+        """Read ``position_m,alignment_m`` rows (a header line, blank lines and ``#`` lines are skipped).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The CSV file (UTF-8): the position in m in the first column, the alignment in m in
+            the second.
+
+        Returns
+        -------
+        MeasuredTrack
+            The track, named by the file's stem.
+
+        Raises
+        ------
+        railcar.errors.DisturbanceError
+            A file that does not exist or cannot be read, a line (but the first) that is not two
+            finite numbers, fewer than two rows, or rows the class refuses.
+        """
         rows = _read_csv(path, 2)
         return cls(tuple(r[0] for r in rows), tuple(r[1] for r in rows), name=Path(path).stem)
 
     def value(self, position_m: np.ndarray, derivative: int = 0) -> np.ndarray:
+        """The spline's ``d^k y / dx^k`` at the positions (m), zero outside the measured stretch.
+
+        Parameters
+        ----------
+        position_m : numpy.ndarray or float
+            The positions along the track, m (those of ``positions_m``, not shifted to start at 0).
+        derivative : int, optional
+            The order ``k`` of the spatial derivative, non-negative (above 3 the cubic spline's
+            derivatives are zero). Default 0.
+
+        Returns
+        -------
+        numpy.ndarray
+            The alignment's ``k``-th derivative at each position, m/m^k (m for ``k = 0``), of the
+            shape of ``position_m``.
+
+        Raises
+        ------
+        railcar.errors.DisturbanceError
+            A ``derivative`` that is not an integer 0 or more.
+        """
+        derivative = as_integer("derivative order", derivative, minimum=0, error=DisturbanceError)
         values = self._spline(np.asarray(position_m, dtype=float), derivative)  # type: ignore[attr-defined]
         return np.nan_to_num(values, nan=0.0)
 
@@ -412,7 +661,29 @@ class MeasuredTrack:
         bin, where an averaged (Welch) estimate would spread it over its segments' resolution.
         More than :data:`MAX_PERIODOGRAM_POINTS` bins are merged in groups (power kept). A stretch
         shorter than the band's longest wavelength is refused (:class:`~railcar.errors.DisturbanceError`
-        naming both): its spectrum would miss the band's long waves, which carry most of the alignment."""
+        naming both): its spectrum would miss the band's long waves, which carry most of the alignment.
+
+        Parameters
+        ----------
+        band_wavelengths_m : tuple of (float, float), optional
+            The shortest and longest wavelength kept, m, the shorter first. Default
+            :data:`DEFAULT_BAND_WAVELENGTHS_M` (3 to 150 m).
+        step_m : float, optional
+            The grid the spline is sampled on, m (positive). Default :data:`PERIODOGRAM_STEP_M`
+            (0.25 m).
+
+        Returns
+        -------
+        PeriodogramSpectrum
+            The periodogram, one-sided, m^2/(rad/m) at the stretch's frequencies in rad/m, named
+            as the track.
+
+        Raises
+        ------
+        railcar.errors.DisturbanceError
+            An invalid band or step, a stretch that holds no wavelength of the band, or one
+            shorter than the band's longest wavelength.
+        """
         import scipy.signal
 
         short, long = _wavelength_band(band_wavelengths_m)
@@ -443,7 +714,36 @@ class MeasuredTrack:
 
     def wheelset_signals(self, time_s: np.ndarray, speed_m_s: float, delays_s: Sequence[float],
                          derivative: int = 0) -> np.ndarray:
+        """``d^k/dt^k y(x_0 + v (t - tau_j))`` for each wheelset j: the car enters the stretch at its
+        first position ``x_0`` at ``t = 0``; the time derivative is ``v^k`` times the spatial one.
+
+        Parameters
+        ----------
+        time_s : numpy.ndarray of shape (N,)
+            The times, s.
+        speed_m_s : float
+            The vehicle's speed ``v``, m/s (positive).
+        delays_s : sequence of float
+            Each wheelset's delay ``tau_j`` behind the front wheelset, s
+            (:func:`railcar.dynamics.wheelset_delays`), in the order of the columns.
+        derivative : int, optional
+            The order ``k`` of the time derivative, non-negative (see :meth:`value`). Default 0:
+            the alignment itself.
+
+        Returns
+        -------
+        numpy.ndarray of shape (N, len(delays_s))
+            Column j is the alignment under wheelset j (m) or its ``k``-th time derivative
+            (m/s^k); zero outside the measured stretch.
+
+        Raises
+        ------
+        railcar.errors.DisturbanceError
+            A speed that is not a finite positive number, or a ``derivative`` that is not an
+            integer 0 or more.
+        """
         speed = as_positive("speed", speed_m_s, "m/s", DisturbanceError)
+        derivative = as_integer("derivative order", derivative, minimum=0, error=DisturbanceError)
         t = np.asarray(time_s, dtype=float)
         start = self.positions_m[0]
         return np.column_stack([speed**derivative * self.value(start + speed * (t - tau), derivative)
@@ -464,7 +764,31 @@ class ShapingFilter:
     """``H(s) = gain * prod(s - z) / prod(s - p)`` in the spatial Laplace variable (rad/m), driven by
     unit white noise in space: its output's one-sided PSD is ``|H(j Omega)|^2 / pi``.
     ``max_error_db``/``rms_error_db`` compare that with the spectrum over ``band_rad_m``; ``exact``
-    says whether the filter is the spectrum itself (times the band edges) or a fit."""
+    says whether the filter is the spectrum itself (times the band edges) or a fit.
+
+    Made by :func:`shaping_filter`.
+
+    Parameters
+    ----------
+    name : str
+        The spectrum's name (``"<name> (design)"`` for a filter without its low edge).
+    zeros : numpy.ndarray of shape (zeros,)
+        The zeros ``z``, complex, rad/m.
+    poles : numpy.ndarray of shape (poles,)
+        The poles ``p``, complex, rad/m (at least as many as the zeros).
+    gain : float
+        The gain of ``H``, in the unit that makes the output's PSD m^2/(rad/m) for unit white
+        noise in space.
+    band_rad_m : tuple of (float, float)
+        The band the error is stated over, lowest and highest spatial frequency, rad/m.
+    max_error_db : float
+        The largest error of the filter's PSD against the spectrum over the band, dB.
+    rms_error_db : float
+        The rms error over the band, dB.
+    exact : bool
+        True when the filter is the spectrum itself times the band edges (ERRI, FRA), False for
+        a fit or a filter without its low edge.
+    """
 
     name: str
     zeros: np.ndarray
@@ -481,17 +805,58 @@ class ShapingFilter:
         return len(self.poles) - len(self.zeros)
 
     def response(self, spatial_frequency_rad_m: np.ndarray) -> np.ndarray:
+        """The frequency response ``H(j Omega)``.
+
+        Parameters
+        ----------
+        spatial_frequency_rad_m : numpy.ndarray
+            The spatial frequencies ``Omega``, rad/m.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``H(j Omega)``, complex, of the shape of ``spatial_frequency_rad_m``.
+        """
         s = 1j * np.asarray(spatial_frequency_rad_m, dtype=float)
         return self.gain * np.prod(s[..., None] - self.zeros, axis=-1) / np.prod(s[..., None] - self.poles, axis=-1)
 
     def psd(self, spatial_frequency_rad_m: np.ndarray) -> np.ndarray:
+        """The output's one-sided PSD ``|H(j Omega)|^2 / pi`` for unit white noise in space.
+
+        Parameters
+        ----------
+        spatial_frequency_rad_m : numpy.ndarray
+            The spatial frequencies ``Omega``, rad/m.
+
+        Returns
+        -------
+        numpy.ndarray
+            The PSD, m^2/(rad/m), of the shape of ``spatial_frequency_rad_m``.
+        """
         return np.abs(self.response(spatial_frequency_rad_m)) ** 2 / np.pi
 
     def temporal_state_space(self, speed_m_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """``(A, B, C, D)`` in time at ``speed_m_s``, driven by unit white noise in time (two-sided
         intensity 1): its output has the temporal one-sided PSD ``S(Omega = w / v) / v`` in
         m^2/(rad/s). (``s_x = s_t / v``; so ``H_t(s) = H_x(s / v) / sqrt(v)``: zeros and poles scale
-        by v and the gain by ``v^(poles - zeros) / sqrt(v)``.)"""
+        by v and the gain by ``v^(poles - zeros) / sqrt(v)``.)
+
+        Parameters
+        ----------
+        speed_m_s : float
+            The vehicle's speed ``v``, m/s (positive).
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            ``(A, B, C, D)``, real, of shapes ``(n, n)``, ``(n, 1)``, ``(1, n)`` and ``(1, 1)`` with
+            ``n`` the number of poles; time in s, the output the alignment in m.
+
+        Raises
+        ------
+        railcar.errors.DisturbanceError
+            A speed that is not a finite positive number.
+        """
         import scipy.signal
 
         v = as_positive("speed", speed_m_s, "m/s", DisturbanceError)
@@ -500,6 +865,14 @@ class ShapingFilter:
         return np.real(A), np.real(B) * scale, np.real(C), np.real(D) * scale
 
     def to_dict(self) -> dict[str, Any]:
+        """The filter as JSON-ready data.
+
+        Returns
+        -------
+        dict
+            ``name``, ``exact``, ``zeros_rad_m`` and ``poles_rad_m`` (``[real, imaginary]`` pairs,
+            rad/m), ``gain``, ``band_rad_m`` (rad/m), ``max_error_db`` and ``rms_error_db`` (dB).
+        """
         return {"name": self.name, "exact": self.exact, "zeros_rad_m": [[z.real, z.imag] for z in self.zeros],
                 "poles_rad_m": [[p.real, p.imag] for p in self.poles], "gain": self.gain,
                 "band_rad_m": list(self.band_rad_m), "max_error_db": self.max_error_db,
@@ -531,7 +904,34 @@ def shaping_filter(spectrum: TrackSpectrum, band_wavelengths_m: tuple[float, flo
     at the origin are replaced by a real pole at the edge for each zero at the origin the core needs
     (FRA's ``1 / s``: none for the others). The high-frequency behaviour is unchanged, and the error
     stated is against the spectrum over the band as before (``exact`` False: below the band the
-    filter is flat where the spectrum's synthesis has no power)."""
+    filter is flat where the spectrum's synthesis has no power).
+
+    Parameters
+    ----------
+    spectrum : TrackSpectrum
+        The one-sided spatial PSD, m^2/(rad/m), of the spatial frequency in rad/m; positive and
+        finite over the band.
+    band_wavelengths_m : tuple of (float, float), optional
+        The shortest and longest wavelength of the band, m, the shorter first. Default
+        :data:`DEFAULT_BAND_WAVELENGTHS_M` (3 to 150 m).
+    order : int, optional
+        The number of real poles of a fitted core (``order - 1`` zeros), at least 1; ERRI and FRA
+        do not read it. Default :data:`DEFAULT_FIT_ORDER` (4).
+    low_edge : bool, optional
+        Keep the low band edge's high-pass; ``False`` gives the design filter described above.
+        Default ``True``.
+
+    Returns
+    -------
+    ShapingFilter
+        The filter, its error against the spectrum over the band (dB) and whether it is exact.
+
+    Raises
+    ------
+    railcar.errors.DisturbanceError
+        A band that is not two positive wavelengths, the shorter first, an order below 1, or a
+        spectrum that is not a function giving positive, finite values over the band.
+    """
     short, long = _wavelength_band(band_wavelengths_m)
     order = as_integer("fit order", order, minimum=1, error=DisturbanceError)
     low, high = 2 * np.pi / long, 2 * np.pi / short

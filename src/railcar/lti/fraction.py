@@ -59,6 +59,24 @@ class LeftMatrixFraction:
     ``denominator[k]`` multiplies ``(tau s)^k`` and ``numerator[k]`` multiplies ``s^k``;
     both are arrays of shape ``(degree + 1, rows, columns)``. With ``tau = eps`` this is
     the paper's equation (15), without folding ``eps^k`` into the coefficients.
+
+    Parameters
+    ----------
+    denominator : numpy.ndarray of shape (degree + 1, r, r)
+        Ascending coefficients of ``D(p)`` in the scaled variable ``p = tau s`` (dimensionless);
+        a single ``(r, r)`` matrix is degree 0. Stored as a float array.
+    numerator : numpy.ndarray of shape (degree + 1, r, m)
+        Ascending coefficients of ``N(s)``, ``numerator[k]`` in the units of ``G`` times
+        ``s^k`` (``s`` in 1/s); a single ``(r, m)`` matrix is degree 0. Stored as a float array.
+    time_scale : float, optional
+        ``tau``, in s (the paper's ``eps``); default 1.0.
+
+    Raises
+    ------
+    railcar.errors.FractionError
+        If a coefficient array is not numbers, not a sequence of matrices or not finite, the
+        denominator is not square, the numerator's rows differ from the denominator's, or
+        ``time_scale`` is not a finite positive number.
     """
 
     denominator: np.ndarray
@@ -79,18 +97,42 @@ class LeftMatrixFraction:
     # ----------------------------------------------------------------- shape
     @property
     def n_outputs(self) -> int:
+        """Number of outputs ``r`` of ``G`` (the rows of the denominator), dimensionless."""
         return self.denominator.shape[1]
 
     @property
     def n_inputs(self) -> int:
+        """Number of inputs ``m`` of ``G`` (the columns of the numerator), dimensionless."""
         return self.numerator.shape[2]
 
     def denominator_value(self, s: complex) -> np.ndarray:
-        """``D(tau s)``."""
+        """``D(tau s)``.
+
+        Parameters
+        ----------
+        s : complex
+            Complex frequency, in 1/s (``j omega`` with ``omega`` in rad/s on the imaginary axis).
+
+        Returns
+        -------
+        numpy.ndarray of shape (r, r)
+            The complex matrix ``D(tau s)``, by Horner's rule.
+        """
         return polynomial_matrix_value(self.denominator, self.time_scale * s)
 
     def numerator_value(self, s: complex) -> np.ndarray:
-        """``N(s)``."""
+        """``N(s)``.
+
+        Parameters
+        ----------
+        s : complex
+            Complex frequency, in 1/s (``j omega`` with ``omega`` in rad/s on the imaginary axis).
+
+        Returns
+        -------
+        numpy.ndarray of shape (r, m)
+            The complex matrix ``N(s)``, by Horner's rule.
+        """
         return polynomial_matrix_value(self.numerator, s)
 
     def __call__(self, s: complex) -> np.ndarray:
@@ -99,7 +141,14 @@ class LeftMatrixFraction:
 
     # ----------------------------------------------------------------- structure
     def scaled_numerator(self) -> np.ndarray:
-        """Coefficients of ``N(p / tau)`` in the scaled variable ``p = tau s``."""
+        """Coefficients of ``N(p / tau)`` in the scaled variable ``p = tau s``.
+
+        Returns
+        -------
+        numpy.ndarray of shape (degree + 1, r, m)
+            ``numerator[k] * tau^-k``: the ascending coefficients in ``p`` (dimensionless), in
+            the units of ``G``.
+        """
         powers = self.time_scale ** -np.arange(self.numerator.shape[0], dtype=float)
         return self.numerator * powers[:, np.newaxis, np.newaxis]
 
@@ -117,12 +166,30 @@ class LeftMatrixFraction:
         return degrees, leading
 
     def is_proper(self) -> bool:
-        """True when each numerator row has at most the degree of the denominator row."""
+        """True when each numerator row has at most the degree of the denominator row.
+
+        Returns
+        -------
+        bool
+            Whether the fraction is proper (for a row-reduced denominator).
+
+        Raises
+        ------
+        railcar.errors.FractionError
+            If the denominator has a zero row or is not row reduced (its leading row coefficient
+            matrix has reciprocal condition number at most ``ROW_REDUCED_RCOND``).
+        """
         degrees, _ = self._row_structure()
         return bool(np.all(row_degrees(self.numerator) <= degrees))
 
     def poles(self) -> np.ndarray:
-        """Roots of ``det D(tau s)``: :func:`determinant_roots` of D, divided by tau."""
+        """Roots of ``det D(tau s)``: :func:`~railcar.lti.polynomial.determinant_roots` of D, divided by tau.
+
+        Returns
+        -------
+        numpy.ndarray of shape (k,)
+            The finite poles of ``G``, complex, in 1/s (rad/s for the imaginary parts).
+        """
         return determinant_roots(self.denominator) / self.time_scale
 
     def _proper_structure(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -144,13 +211,56 @@ class LeftMatrixFraction:
         Any realisation evaluates ``G = D_inf + (strictly proper part)``; where this ratio
         is large the two terms nearly cancel, and double precision gives at best
         ``eps_machine`` times this ratio of relative accuracy.
+
+        Parameters
+        ----------
+        s : complex
+            Complex frequency, in 1/s (``j omega`` with ``omega`` in rad/s on the imaginary axis).
+
+        Returns
+        -------
+        float
+            The ratio of spectral norms ``||D_inf||_2 / ||G(s)||_2``, dimensionless; at a zero of
+            ``G`` (``G(s) = 0``) ``inf`` when ``D_inf`` is not zero (the terms cancel to the last
+            digit) and 0 when it is (a strictly proper fraction: nothing to cancel).
+
+        Raises
+        ------
+        railcar.errors.FractionError
+            If the fraction is not proper, or the denominator has a zero row or is not row
+            reduced.
         """
-        feedthrough = self._proper_structure()[3]
-        return float(np.linalg.norm(feedthrough, 2) / np.linalg.norm(self(s), 2))
+        feedthrough = float(np.linalg.norm(self._proper_structure()[3], 2))
+        gain = float(np.linalg.norm(self(s), 2))
+        if gain == 0.0:  # G(s) = 0: no division (a warning, an error under filterwarnings = error)
+            return float("inf") if feedthrough > 0.0 else 0.0
+        return feedthrough / gain
 
     # ----------------------------------------------------------------- realisation
     def realization(self, balance: bool = True) -> StateSpaceRealization:
-        """The observer-form realisation of the module docstring, of order ``sum(row degrees of D)``."""
+        """The observer-form realisation of the module docstring, of order ``sum(row degrees of D)``.
+
+        Realised in ``p = tau s`` and mapped back by ``A = A_p / tau, B = B_p / tau``; always
+        observable, minimal iff ``D`` and ``N`` are left coprime
+        (:meth:`minimal_realization`).
+
+        Parameters
+        ----------
+        balance : bool, optional
+            Whether to balance the system matrix diagonally afterwards
+            (:func:`~railcar.lti.balance.balance_system_matrix`, slycot ``tb01id``); default True.
+
+        Returns
+        -------
+        StateSpaceRealization
+            ``A, B, C, D_inf`` (``A`` in 1/s) with a ``method`` string saying how it was built.
+
+        Raises
+        ------
+        railcar.errors.FractionError
+            If the fraction is not proper, or the denominator has a zero row or is not row
+            reduced.
+        """
         degrees, leading, numerator, feedthrough = self._proper_structure()
         r, m = self.n_outputs, self.n_inputs
         n = int(degrees.sum())
@@ -182,6 +292,24 @@ class LeftMatrixFraction:
 
         The observer form is always observable, so only a common left factor of D and N
         (a fraction that is not left coprime) makes it non-minimal.
+
+        Parameters
+        ----------
+        tol : float, optional
+            Relative tolerance of the rank decisions of slycot ``tb01pd``, dimensionless,
+            applied to the balanced realisation; default ``MINIMAL_REALIZATION_TOL`` (1e-10).
+
+        Returns
+        -------
+        StateSpaceRealization
+            The reduced ``A, B, C`` and the unchanged feedthrough ``D_inf``; the full
+            realisation itself when its order is 0.
+
+        Raises
+        ------
+        railcar.errors.FractionError
+            If the fraction is not proper, or the denominator has a zero row or is not row
+            reduced.
         """
         full = self.realization(balance=True)
         if full.order == 0:

@@ -72,13 +72,19 @@ def cached_response(response: LoopResponse) -> LoopResponse:
 
 def _checked(response: object, frequencies: object) -> np.ndarray:
     """The frequency grid as a float array, or :class:`~railcar.errors.ValidationError` unless
-    ``response`` is callable and the grid a non-empty 1-d array of finite positive frequencies."""
+    ``response`` is callable and the grid a non-empty 1-d array of finite positive frequencies in
+    strictly ascending order (the crossings are bracketed between neighbouring points)."""
     as_callable("response", response, what="a function of the frequency (rad/s)")
     grid = as_array("frequencies", frequencies, ndim=1)
     if grid.size == 0:
         raise ValidationError("frequencies must not be empty")
     if np.min(grid) <= 0.0:
         raise ValidationError(f"frequencies must be positive (rad/s), got {float(np.min(grid))!r}")
+    steps = np.diff(grid)
+    if steps.size and not np.min(steps) > 0.0:
+        at = int(np.argmin(steps))
+        raise ValidationError(f"frequencies must be strictly ascending (rad/s), got {float(grid[at])!r} then "
+                              f"{float(grid[at + 1])!r} at index {at}")
     return grid
 
 
@@ -108,7 +114,34 @@ def _crossings(response: LoopResponse, frequencies: np.ndarray) -> list[float]:
 def delay_margin(response: LoopResponse, frequencies: np.ndarray) -> tuple[float, float | None]:
     """``(tau, w_c)``: the smallest delay (s) in all channels that destabilises the loop and the
     frequency (rad/s) of the crossing that sets it; ``(inf, None)`` when no eigenvalue of ``L``
-    reaches magnitude 1 on the grid."""
+    reaches magnitude 1 on the grid.
+
+    At each frequency where a sorted eigenvalue magnitude of ``L(j w)`` crosses 1 (bracketed on
+    the grid, refined by bisection to :data:`CROSSING_RTOL`), ``tau = ((arg mu + pi) mod 2 pi) / w``
+    (module docstring).
+
+    Parameters
+    ----------
+    response : callable
+        The return ratio ``w -> L(j w)`` (negative-feedback convention), ``w`` in rad/s, giving a
+        square matrix (or a scalar for one channel), dimensionless.
+    frequencies : numpy.ndarray of shape (k,)
+        The frequency grid, in rad/s, positive and strictly ascending (the crossings are bracketed
+        between neighbouring points).
+
+    Returns
+    -------
+    tau : float
+        The delay margin, in s; ``inf`` when no eigenvalue magnitude crosses 1 on the grid.
+    frequency : float or None
+        The crossing frequency that sets it, in rad/s; ``None`` with ``tau = inf``.
+
+    Raises
+    ------
+    railcar.errors.ValidationError
+        If ``response`` is not callable, or ``frequencies`` is not a non-empty 1-d array of
+        finite positive numbers in strictly ascending order.
+    """
     frequencies = _checked(response, frequencies)
     best, where = np.inf, None
     for w in _crossings(response, frequencies):
@@ -123,21 +156,38 @@ def delay_margin(response: LoopResponse, frequencies: np.ndarray) -> tuple[float
 @dataclass(frozen=True)
 class DiskMargin:
     """Balanced disk margin ``alpha`` and what it guarantees: gain factors in
-    ``[gain_low, gain_high]`` and phase changes up to ``phase_deg``, in every channel at once."""
+    ``[gain_low, gain_high]`` and phase changes up to ``phase_deg``, in every channel at once.
+
+    Balanced (skew 0) disk margin of Seiler, Packard and Gahinet (IEEE Control Systems 2020), as
+    :func:`disk_margin` returns it.
+
+    Parameters
+    ----------
+    alpha : float
+        The disk margin ``1 / max_w mu(S - I / 2)``, dimensionless; ``inf`` when ``S - I / 2``
+        vanishes on the grid.
+    frequency_rad_s : float
+        The frequency at which the maximum is reached, in rad/s.
+    """
 
     alpha: float
     frequency_rad_s: float
 
     @property
     def gain_low(self) -> float:
+        """Smallest guaranteed gain factor ``(1 - alpha / 2) / (1 + alpha / 2)``, dimensionless (0 when
+        ``alpha >= 2``)."""
         return (1 - self.alpha / 2) / (1 + self.alpha / 2) if self.alpha < 2 else 0.0
 
     @property
     def gain_high(self) -> float:
+        """Largest guaranteed gain factor ``(1 + alpha / 2) / (1 - alpha / 2)``, dimensionless (``inf``
+        when ``alpha >= 2``)."""
         return (1 + self.alpha / 2) / (1 - self.alpha / 2) if self.alpha < 2 else np.inf
 
     @property
     def phase_deg(self) -> float:
+        """Guaranteed phase change ``2 arctan(alpha / 2)``, in degrees (one sign or the other)."""
         return float(np.degrees(2 * np.arctan(self.alpha / 2)))
 
 
@@ -145,7 +195,32 @@ def disk_margin(response: LoopResponse, frequencies: np.ndarray) -> DiskMargin:
     """The balanced disk margin over the frequency grid (rad/s), for independent perturbations of
     every channel at once: ``1 / max_w mu(S - I / 2)`` with the structured singular value over
     diagonal complex scalars (upper bound by slycot ``ab13md``, as python-control's ``disk_margins``);
-    for one channel ``mu`` is the magnitude."""
+    for one channel ``mu`` is the magnitude.
+
+    The bound is computed only at the frequencies whose largest singular value of ``S - I / 2``
+    can exceed the largest bound found (within :data:`MU_BOUND_SLACK`); the result is the same as
+    at every frequency.
+
+    Parameters
+    ----------
+    response : callable
+        The return ratio ``w -> L(j w)`` (negative-feedback convention), ``w`` in rad/s, giving a
+        square matrix (or a scalar for one channel), dimensionless.
+    frequencies : numpy.ndarray of shape (k,)
+        The frequency grid, in rad/s, positive and strictly ascending.
+
+    Returns
+    -------
+    DiskMargin
+        ``alpha`` (dimensionless, ``inf`` when ``S - I / 2`` vanishes on the grid) and the
+        frequency (rad/s) that sets it, the first grid point among equal values.
+
+    Raises
+    ------
+    railcar.errors.ValidationError
+        If ``response`` is not callable, or ``frequencies`` is not a non-empty 1-d array of
+        finite positive numbers in strictly ascending order.
+    """
     import slycot
 
     frequencies = _checked(response, frequencies)
@@ -179,7 +254,27 @@ def disk_margin(response: LoopResponse, frequencies: np.ndarray) -> DiskMargin:
 @dataclass(frozen=True)
 class LoopMargins:
     """Classical margins of one scalar loop: gain margin (factor; ``inf`` when the phase never
-    reaches -180 degrees), phase margin (degrees), delay margin (s), and their frequencies (rad/s)."""
+    reaches -180 degrees), phase margin (degrees), delay margin (s), and their frequencies (rad/s).
+
+    Parameters
+    ----------
+    gain_margin : float
+        Gain margin, a dimensionless factor ``1 / |L|`` where the phase crosses -180 degrees (the
+        smallest such); ``inf`` when the phase never reaches -180 degrees on the grid.
+    gain_crossover_rad_s : float or None
+        Frequency where ``|L| = 1`` that sets the phase margin, in rad/s; ``None`` when ``|L|``
+        never crosses 1.
+    phase_margin_deg : float
+        Phase margin, in degrees (the distance of the phase to -180 degrees where ``|L| = 1``);
+        ``inf`` when ``|L|`` never crosses 1.
+    phase_crossover_rad_s : float or None
+        Frequency where the phase crosses -180 degrees that sets the gain margin, in rad/s;
+        ``None`` with an infinite gain margin.
+    delay_margin_s : float
+        Delay margin, in s (:func:`delay_margin`); ``inf`` when ``|L|`` never crosses 1.
+    disk : DiskMargin
+        The loop's disk margin (:func:`disk_margin`).
+    """
 
     gain_margin: float
     gain_crossover_rad_s: float | None
@@ -190,7 +285,32 @@ class LoopMargins:
 
 
 def scalar_margins(response: Callable[[float], complex], frequencies: np.ndarray) -> LoopMargins:
-    """Gain, phase, delay and disk margins of a scalar return ratio on a frequency grid (rad/s)."""
+    """Gain, phase, delay and disk margins of a scalar return ratio on a frequency grid (rad/s).
+
+    The gain margin is read where the imaginary part of ``L`` changes sign with a negative real
+    part (interpolated linearly between grid points), the phase and delay margins where ``|L|``
+    crosses 1 (bisection, :func:`delay_margin`); the response is evaluated once per frequency.
+
+    Parameters
+    ----------
+    response : callable
+        The scalar return ratio ``w -> L(j w)`` (negative-feedback convention), ``w`` in rad/s,
+        giving a complex number (or a 1 x 1 array), dimensionless.
+    frequencies : numpy.ndarray of shape (k,)
+        The frequency grid, in rad/s, positive and strictly ascending.
+
+    Returns
+    -------
+    LoopMargins
+        The gain margin (factor), phase margin (degrees), delay margin (s), their frequencies
+        (rad/s) and the disk margin.
+
+    Raises
+    ------
+    railcar.errors.ValidationError
+        If ``response`` is not callable, or ``frequencies`` is not a non-empty 1-d array of
+        finite positive numbers in strictly ascending order.
+    """
     frequencies = _checked(response, frequencies)
     matrix = cached_response(lambda w: np.array([[complex(np.squeeze(response(w)))]]))  # the grid is read 4 times
     values = np.array([matrix(w)[0, 0] for w in frequencies])
@@ -215,7 +335,30 @@ def scalar_margins(response: Callable[[float], complex], frequencies: np.ndarray
 
 
 def loop_at_a_time(response: LoopResponse, frequencies: np.ndarray) -> list[LoopMargins]:
-    """The margins of each channel broken alone, the other loops closed."""
+    """The margins of each channel broken alone, the other loops closed.
+
+    Channel ``i``'s scalar return ratio is ``L_ii - L_i,r (I + L_rr)^-1 L_r,i`` (``r`` the other
+    channels, module docstring), and its margins are those of :func:`scalar_margins`.
+
+    Parameters
+    ----------
+    response : callable
+        The return ratio ``w -> L(j w)`` (negative-feedback convention), ``w`` in rad/s, giving a
+        square matrix, dimensionless.
+    frequencies : numpy.ndarray of shape (k,)
+        The frequency grid, in rad/s, positive and strictly ascending.
+
+    Returns
+    -------
+    list of LoopMargins
+        One per channel, in the order of the rows of ``L``.
+
+    Raises
+    ------
+    railcar.errors.ValidationError
+        If ``response`` is not callable, or ``frequencies`` is not a non-empty 1-d array of
+        finite positive numbers in strictly ascending order.
+    """
     frequencies = _checked(response, frequencies)
     response = cached_response(response)  # every channel reads the same grid
     channels = response(float(frequencies[0])).shape[0]

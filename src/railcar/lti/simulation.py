@@ -75,6 +75,8 @@ __all__ = [
     "time_grid_samples",
 ]
 
+#: The input holds a simulation can assume between samples: first order (inputs linear between
+#: samples, the default) and zero order (inputs constant over each step).
 HOLDS = ("foh", "zoh")
 
 def check_samples_fit(samples: float, bytes_per_sample: float, what: str,
@@ -94,6 +96,20 @@ class DiscreteSystem:
     """Exact discretisation of ``x_dot = A x + B w`` on a step ``dt`` for one input hold.
 
     ``x_(k+1) = Phi x_k + Gamma_0 w_k + Gamma_1 w_(k+1)`` (``Gamma_1 = 0`` for ``zoh``).
+    Made by :func:`discretize`; the fields are not checked here.
+
+    Parameters
+    ----------
+    Phi : numpy.ndarray of shape (n, n)
+        State transition matrix ``e^(A dt)``, dimensionless (state units per state units).
+    Gamma_0 : numpy.ndarray of shape (n, m)
+        Input matrix of ``w_k``, in the units of the states per unit of input (``B`` times s).
+    Gamma_1 : numpy.ndarray of shape (n, m)
+        Input matrix of ``w_(k+1)``, same units; zero for ``zoh``.
+    dt : float
+        The step, in s.
+    hold : str
+        The input hold, ``"foh"`` or ``"zoh"`` (:data:`HOLDS`).
     """
 
     Phi: np.ndarray
@@ -104,6 +120,7 @@ class DiscreteSystem:
 
     @property
     def n_states(self) -> int:
+        """Number of states ``n`` (the order of Phi), dimensionless."""
         return self.Phi.shape[0]
 
 
@@ -113,6 +130,34 @@ def discretize(A: np.ndarray, B: np.ndarray, dt: float, hold: str = "foh") -> Di
     ``zoh``: ``expm([[A, B], [0, 0]] dt) = [[Phi, Gamma], [0, I]]``.
     ``foh``: ``expm([[A dt, B dt, 0], [0, 0, I], [0, 0, 0]])`` has ``Phi``, ``Gamma_0 + Gamma_1``
     and ``Gamma_1 = (1/dt) int_0^dt e^(A (dt - tau)) B tau d tau`` in its first block row.
+
+    A is balanced first by a diagonal similarity of powers of two (exact,
+    :func:`~railcar.lti.balance.balance_state_space`), and the result mapped back: scaling and
+    squaring is far more accurate on a balanced matrix.
+
+    Parameters
+    ----------
+    A : numpy.ndarray of shape (n, n)
+        State matrix, in 1/s.
+    B : numpy.ndarray of shape (n, m)
+        Input matrix, in the units of the state derivative per unit of input.
+    dt : float
+        The step, in s, finite and positive.
+    hold : str, optional
+        The input hold between samples, ``"foh"`` (the default; inputs linear between samples)
+        or ``"zoh"`` (inputs constant over each step).
+
+    Returns
+    -------
+    DiscreteSystem
+        ``Phi``, ``Gamma_0``, ``Gamma_1`` (zero for ``zoh``), ``dt`` and ``hold``.
+
+    Raises
+    ------
+    railcar.errors.SimulationError
+        If ``dt`` is not a finite positive number, ``hold`` is not one of :data:`HOLDS`, ``B`` is
+        ``None``, a matrix is not a finite 2-d array of numbers, ``A`` is not square, or ``B``
+        has not ``n`` rows.
     """
     dt = as_positive("time step", dt, "s", SimulationError)
     if not isinstance(hold, str) or hold not in HOLDS:
@@ -166,7 +211,17 @@ def default_chunk_length(states: int, inputs: int, outputs: int) -> int:
 
 class Propagation(NamedTuple):
     """What :func:`propagate` returns: the states and the outputs on the grid, each ``None`` when not
-    asked for (a tuple: ``states, outputs = propagate(...)``)."""
+    asked for (a tuple: ``states, outputs = propagate(...)``).
+
+    Parameters
+    ----------
+    states : numpy.ndarray of shape (N, n) or (S, N, n), or None
+        The states on the grid (``S`` signals when the inputs were batched), in the units of the
+        states; ``None`` with ``return_states=False``.
+    outputs : numpy.ndarray of shape (N, p) or (S, N, p), or None
+        ``C x + D w`` on the grid, in the units of the outputs; ``None`` without an output
+        matrix.
+    """
 
     #: ``(N, n)``, or ``(S, N, n)`` for ``S`` signals; ``None`` with ``return_states=False``
     states: np.ndarray | None
@@ -182,6 +237,46 @@ def propagate(system: DiscreteSystem, inputs: np.ndarray, x0: np.ndarray | None 
     ``inputs`` may also be ``(S, N, m)``: ``S`` signals for the same system, computed in the same
     products; results are then ``(S, N, .)``. Returns a :class:`Propagation` ``(states or None,
     outputs or None)``.
+
+    The recurrence is lifted into chunks of samples (module docstring): exact, the arithmetic of
+    the plain recurrence summed in another order, with the BLAS on one thread.
+
+    Parameters
+    ----------
+    system : DiscreteSystem
+        The discretised system (:func:`discretize`).
+    inputs : numpy.ndarray of shape (N, m) or (S, N, m)
+        The input samples on the grid, in the units of the inputs; ``S`` signals for the same
+        system. Not checked for finite values.
+    x0 : numpy.ndarray of shape (n,) or (S, n), or None, optional
+        Initial state, one for all signals or one per signal, in the units of the states;
+        ``None`` (the default) starts from rest.
+    output_matrix : numpy.ndarray of shape (p, n) or None, optional
+        ``C`` of the outputs ``C x + D w``, in the units of the outputs per unit of state;
+        ``None`` (the default) forms no outputs.
+    return_states : bool, optional
+        Whether to return the states; default True.
+    chunk_length : int or None, optional
+        Samples per chunk of the lifted recurrence, 1 to :data:`MAX_CHUNK_LENGTH`; ``None`` (the
+        default) chooses it from the sizes (:data:`CHUNK_FACTOR`, :data:`CHUNK_LENGTH_RANGE`).
+    feedthrough : numpy.ndarray of shape (p, m) or None, optional
+        ``D`` of the outputs, in the units of the outputs per unit of input; ``None`` (the
+        default) is zero. Used only with ``output_matrix``.
+
+    Returns
+    -------
+    Propagation
+        ``(states, outputs)``, each ``None`` when not asked for (both ``None`` with
+        ``return_states=False`` and no output matrix).
+
+    Raises
+    ------
+    railcar.errors.SimulationError
+        If ``system`` is not a :class:`DiscreteSystem`, ``inputs`` is not an array of numbers
+        of 2 or 3 dimensions with the system's number of inputs and at least one sample,
+        ``chunk_length`` is not an integer from 1 to :data:`MAX_CHUNK_LENGTH`, ``x0`` has the
+        wrong shape or is not finite, or the output matrix or feedthrough is not a finite
+        matrix of the right shape.
     """
     system = as_instance("system", system, DiscreteSystem, "a DiscreteSystem (railcar.lti.discretize)",
                          SimulationError)
@@ -342,6 +437,35 @@ def propagate_systems(systems: Sequence[DiscreteSystem], inputs: np.ndarray,
     ``inputs`` is ``(N, m)`` (the same signal for every system) or ``(S, N, m)``;
     ``output_matrices`` one matrix for all systems or one per system. Each system runs through
     the lifted recurrence of :func:`propagate`; different systems share no products.
+
+    Parameters
+    ----------
+    systems : sequence of DiscreteSystem
+        The discretised systems (:func:`discretize`), ``S`` of them, with the same numbers of
+        inputs (and of states without ``output_matrices``).
+    inputs : numpy.ndarray of shape (N, m) or (S, N, m)
+        The input samples, the same for every system or one signal per system, in the units of
+        the inputs.
+    output_matrices : numpy.ndarray of shape (p, n), sequence of numpy.ndarray, or None, optional
+        ``C`` of the outputs ``C x`` (no feedthrough), one 2-d array for all systems or one per
+        system (an entry ``None`` gives that system's states); ``None`` (the default) gives the
+        states of every system.
+    x0 : numpy.ndarray of shape (n,) or None, optional
+        Initial state of every system, in the units of the states; ``None`` (the default) starts
+        from rest.
+
+    Returns
+    -------
+    numpy.ndarray of shape (S, N, p)
+        The outputs (or the states, ``p = n``) of each system, stacked.
+
+    Raises
+    ------
+    railcar.errors.SimulationError
+        If ``systems`` is not a non-empty sequence, ``inputs`` is not an array of numbers of
+        shape ``(N, m)`` or ``(S, N, m)``, ``output_matrices`` is neither a matrix nor one per
+        system, :func:`propagate` refuses a system, its signal or its output matrix, or the
+        systems give different numbers of states (outputs) and cannot be stacked.
     """
     if isinstance(systems, DiscreteSystem) or not isinstance(systems, Sequence) or not systems:
         raise SimulationError(f"systems must be a non-empty sequence of DiscreteSystem, got {shown(systems)}")
@@ -364,6 +488,10 @@ def propagate_systems(systems: Sequence[DiscreteSystem], inputs: np.ndarray,
         signal = inputs if inputs.ndim == 2 else inputs[index]
         states, outputs = propagate(system, signal, x0, output_matrix=C, return_states=C is None)
         results.append(states if C is None else outputs)
+        if results[-1].shape[1] != results[0].shape[1]:
+            first, this = ("states" if matrices[i] is None else "outputs" for i in (0, index))
+            raise SimulationError(f"the systems must give as many columns each to be stacked: system 0 gives "
+                                  f"{results[0].shape[1]} {first}, system {index} {results[-1].shape[1]} {this}")
     return np.stack(results)
 
 
@@ -372,7 +500,30 @@ def propagate_systems(systems: Sequence[DiscreteSystem], inputs: np.ndarray,
 class SimulationResult:
     """A simulated response on an even grid, with named signals (python-control's
     ``TimeResponseData`` in spirit): ``time`` (N,), ``states`` (N, n), ``outputs`` (N, p),
-    ``inputs`` (N, m)."""
+    ``inputs`` (N, m).
+
+    Made by :func:`simulate_linear_system` and :func:`simulate_system`; the fields are not
+    checked here.
+
+    Parameters
+    ----------
+    time : numpy.ndarray of shape (N,)
+        The even time grid, in s.
+    states : numpy.ndarray of shape (N, n)
+        The states on the grid, in SI units of the states; ``(N, 0)`` when not kept.
+    outputs : numpy.ndarray of shape (N, p)
+        The outputs ``C x + D w`` on the grid, in SI units of the outputs.
+    inputs : numpy.ndarray of shape (N, m)
+        The inputs on the grid, in SI units of the inputs.
+    state_names : tuple of str, optional
+        One name per state column; default ``()``.
+    output_names : tuple of str, optional
+        One name per output column; default ``()``.
+    input_names : tuple of str, optional
+        One name per input column; default ``()``.
+    hold : str, optional
+        The input hold the simulation assumed, ``"foh"`` (the default) or ``"zoh"``.
+    """
 
     time: np.ndarray
     states: np.ndarray = field(repr=False)
@@ -384,16 +535,83 @@ class SimulationResult:
     hold: str = "foh"
 
     def output(self, name: str) -> np.ndarray:
+        """An output by name.
+
+        Parameters
+        ----------
+        name : str
+            One of ``output_names``.
+
+        Returns
+        -------
+        numpy.ndarray of shape (N,)
+            The output on the grid, in its SI unit (a view of ``outputs``).
+
+        Raises
+        ------
+        railcar.errors.SimulationError
+            If no output has that name.
+        """
         return self.outputs[:, _index(self.output_names, name, "output")]
 
     def state(self, name: str) -> np.ndarray:
+        """A state by name.
+
+        Parameters
+        ----------
+        name : str
+            One of ``state_names``.
+
+        Returns
+        -------
+        numpy.ndarray of shape (N,)
+            The state on the grid, in its SI unit (a view of ``states``).
+
+        Raises
+        ------
+        railcar.errors.SimulationError
+            If no state has that name (none has when the states were not kept).
+        """
         return self.states[:, _index(self.state_names, name, "state")]
 
     def input(self, name: str) -> np.ndarray:
+        """An input by name.
+
+        Parameters
+        ----------
+        name : str
+            One of ``input_names``.
+
+        Returns
+        -------
+        numpy.ndarray of shape (N,)
+            The input on the grid, in its SI unit (a view of ``inputs``).
+
+        Raises
+        ------
+        railcar.errors.SimulationError
+            If no input has that name.
+        """
         return self.inputs[:, _index(self.input_names, name, "input")]
 
     def signal(self, name: str) -> np.ndarray:
-        """An output, input or state by name (in that order of precedence)."""
+        """An output, input or state by name (in that order of precedence).
+
+        Parameters
+        ----------
+        name : str
+            The name of an output, an input or a state.
+
+        Returns
+        -------
+        numpy.ndarray of shape (N,)
+            The signal on the grid, in its SI unit (a view of the result's array).
+
+        Raises
+        ------
+        railcar.errors.SimulationError
+            If no output, input or state has that name.
+        """
         for names, values in ((self.output_names, self.outputs), (self.input_names, self.inputs),
                               (self.state_names, self.states)):
             if name in names:
@@ -401,7 +619,26 @@ class SimulationResult:
         raise SimulationError(f"no signal named {name!r} in this result")
 
     def to_csv_text(self, columns: Sequence[str] | None = None) -> str:
-        """CSV text: a ``time_s`` column, then the named columns (default: outputs and inputs)."""
+        """CSV text: a ``time_s`` column, then the named columns (default: outputs and inputs).
+
+        Values are written with 10 significant digits, in SI units.
+
+        Parameters
+        ----------
+        columns : sequence of str or None, optional
+            Names of the signals to write (as :meth:`signal`), in order; ``None`` (the default)
+            writes every output, then every input.
+
+        Returns
+        -------
+        str
+            The CSV text, a header row then one row per time sample, ``\\n`` line ends.
+
+        Raises
+        ------
+        railcar.errors.SimulationError
+            If a column names no output, input or state.
+        """
         names = list(columns) if columns is not None else list(self.output_names) + list(self.input_names)
         buffer = io.StringIO()
         writer = csv.writer(buffer, lineterminator="\n")
@@ -411,7 +648,26 @@ class SimulationResult:
         return buffer.getvalue()
 
     def to_csv(self, path: str | os.PathLike[str], columns: Sequence[str] | None = None) -> None:
-        """Write :meth:`to_csv_text` to ``path`` atomically."""
+        """Write :meth:`to_csv_text` to ``path`` atomically.
+
+        Through ``railcar.files.write_text``: a regular file is replaced whole or not at all,
+        and ``-`` is standard output.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The file to write, or ``"-"`` for standard output.
+        columns : sequence of str or None, optional
+            The signals to write, as :meth:`to_csv_text`; ``None`` (the default) writes every
+            output, then every input.
+
+        Raises
+        ------
+        railcar.errors.SimulationError
+            If a column names no output, input or state.
+        railcar.errors.ExportError
+            If ``path`` is a folder, its folder does not exist, or the file cannot be written.
+        """
         write_text(path, self.to_csv_text(columns))
 
 
@@ -467,7 +723,35 @@ def time_grid_samples(duration: float, dt: float, error: type[ValidationError] =
                       step: str = "time step") -> int:
     """The number of points of :func:`time_grid` ``(duration, dt)``, without making it (checked as it
     checks; ``error`` and ``step``, the name of ``dt``, for a caller's own words): the one formula of
-    every time grid railcar simulates on."""
+    every time grid railcar simulates on.
+
+    The count is ``floor(duration / dt + 1e-9) + 1``: a last step short of ``duration`` by rounding
+    only is still counted.
+
+    Parameters
+    ----------
+    duration : float
+        The grid's last time, in s, finite and positive.
+    dt : float
+        The step, in s, finite, positive and at most ``duration``.
+    error : type of railcar.errors.ValidationError, optional
+        The exception class raised for a bad grid; default
+        :class:`~railcar.errors.SimulationError`.
+    step : str, optional
+        The name of ``dt`` in error messages (e.g. a command-line option); default
+        ``"time step"``.
+
+    Returns
+    -------
+    int
+        The number of points of the grid ``0, dt, ..., duration``.
+
+    Raises
+    ------
+    railcar.errors.SimulationError
+        Or ``error`` when given: if ``duration`` or ``dt`` is not a finite positive number, ``dt``
+        exceeds ``duration``, or the count exceeds what a float can count.
+    """
     duration, dt = _grid_steps(duration, dt, error, step)
     count = _grid_count(duration, dt)
     if not math.isfinite(count):
@@ -482,7 +766,33 @@ def time_grid(duration: float, dt: float, error: type[ValidationError] = Simulat
     :func:`time_grid_samples` points).
 
     Raises :class:`~railcar.errors.SimulationError` (or ``error``) before allocating a grid that would
-    not fit in the memory available (:func:`check_samples_fit`)."""
+    not fit in the memory available (:func:`check_samples_fit`).
+
+    Parameters
+    ----------
+    duration : float
+        The grid's last time, in s, finite and positive.
+    dt : float
+        The step, in s, finite, positive and at most ``duration``.
+    error : type of railcar.errors.ValidationError, optional
+        The exception class raised for a bad grid; default
+        :class:`~railcar.errors.SimulationError`.
+    step : str, optional
+        The name of ``dt`` in error messages (e.g. a command-line option); default
+        ``"time step"``.
+
+    Returns
+    -------
+    numpy.ndarray of shape (N,)
+        The times ``k dt``, ``k = 0 .. N - 1``, in s, with ``N`` = :func:`time_grid_samples`.
+
+    Raises
+    ------
+    railcar.errors.SimulationError
+        Or ``error`` when given: if ``duration`` or ``dt`` is not a finite positive number, ``dt``
+        exceeds ``duration``, or the grid would not fit in the memory available (checked before
+        allocating, or an allocation that fails).
+    """
     duration, dt = _grid_steps(duration, dt, error, step)
     count = check_samples_fit(_grid_count(duration, dt), np.dtype(float).itemsize,
                               f"a time grid of {duration:g} s in steps of {dt:g} s", error,
@@ -501,6 +811,52 @@ def simulate_linear_system(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.nd
 
     ``inputs`` has shape ``(N, m)`` with ``N = len(time)``. With ``return_states=False`` the
     result's ``states`` is empty (shape ``(N, 0)``) and only the outputs are formed.
+
+    The system is discretised once, exactly (:func:`discretize`), and run by :func:`propagate`.
+
+    Parameters
+    ----------
+    A : numpy.ndarray of shape (n, n)
+        State matrix, in 1/s.
+    B : numpy.ndarray of shape (n, m)
+        Input matrix, in the units of the state derivative per unit of input.
+    C : numpy.ndarray of shape (p, n)
+        Output matrix, in the units of the outputs per unit of state.
+    D : numpy.ndarray of shape (p, m)
+        Feedthrough, in the units of the outputs per unit of input.
+    time : numpy.ndarray of shape (N,)
+        The even, increasing time grid, in s, at least two points (evenness judged relative to
+        the step, ``EVEN_GRID_RTOL``).
+    inputs : numpy.ndarray of shape (N, m)
+        The input samples on the grid, in the units of the inputs, finite.
+    x0 : numpy.ndarray of shape (n,) or None, optional
+        Initial state at ``time[0]``, in the units of the states; ``None`` (the default) starts
+        from rest.
+    hold : str, optional
+        The input hold between samples, ``"foh"`` (the default) or ``"zoh"``.
+    state_names : sequence of str, optional
+        Names of the states for the result, ``n`` of them or none; default ``()``.
+    output_names : sequence of str, optional
+        Names of the outputs for the result, ``p`` of them or none; default ``()``.
+    input_names : sequence of str, optional
+        Names of the inputs for the result, ``m`` of them or none; default ``()``.
+    return_states : bool, optional
+        Whether to keep the states; default True. Without them the result has no states and no
+        state names.
+
+    Returns
+    -------
+    SimulationResult
+        The grid, the states, the outputs ``C x + D w``, the inputs, their names and the hold.
+
+    Raises
+    ------
+    railcar.errors.SimulationError
+        If ``time`` is not a finite 1-d array of at least two increasing, evenly spaced points,
+        ``hold`` is not one of :data:`HOLDS`, a matrix is ``None``, not a finite 2-d array or of
+        a shape that does not fit, a name list is not a sequence of names or not empty and not one
+        name a signal, ``inputs`` is not ``(N, m)`` or has non-finite values, or ``x0`` has the
+        wrong shape or is not finite.
     """
     time = as_array("time", time, SimulationError)
     if time.ndim != 1:
@@ -511,10 +867,14 @@ def simulate_linear_system(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.nd
     if B is None or C is None or D is None:
         raise SimulationError("simulate_linear_system needs the matrices A, B, C and D, got None")
     names = {}
-    for label, value in (("state names", state_names), ("output names", output_names), ("input names", input_names)):
+    for label, value, count in (("state names", state_names, A.shape[0]), ("output names", output_names, C.shape[0]),
+                                ("input names", input_names, B.shape[1])):
         if isinstance(value, str) or not isinstance(value, Sequence | np.ndarray):
             raise SimulationError(f"{label} must be a sequence of names, got {shown(value)}")
         names[label] = tuple(value)
+        if names[label] and len(names[label]) != count:  # none, or one a signal
+            raise SimulationError(f"{len(names[label])} {label} for {count} {label.split()[0]}s "
+                                  f"of the system: give one a signal or none, got {shown(names[label])}")
     inputs = np.atleast_2d(as_array("inputs", inputs, SimulationError, finite=False))
     if inputs.ndim != 2 or inputs.shape[1] != B.shape[1]:
         raise SimulationError(f"inputs must be (samples, {B.shape[1]}), got shape {inputs.shape}")
@@ -539,6 +899,35 @@ def simulate_system(system: NamedSystem, time: np.ndarray, inputs: Mapping[str, 
     ``inputs`` maps input groups to signals ``(N, width)``; the groups given are the system's
     inputs (others are zero and left out). ``outputs`` are output groups (default: all). The
     result names its outputs and inputs after the system's signals; states are not kept.
+
+    Parameters
+    ----------
+    system : NamedSystem
+        The system, in SI units.
+    time : numpy.ndarray of shape (N,)
+        The even, increasing time grid, in s, at least two points.
+    inputs : mapping of str to numpy.ndarray of shape (N, width)
+        Signals of the input groups, one column per name of the group, in the units of the
+        inputs; groups not given are zero.
+    outputs : sequence of str or None, optional
+        The output groups to compute, in order; ``None`` (the default) computes all of them.
+    hold : str, optional
+        The input hold between samples, ``"foh"`` (the default) or ``"zoh"``.
+
+    Returns
+    -------
+    SimulationResult
+        The grid, the outputs and inputs with the system's signal names, and no states.
+
+    Raises
+    ------
+    railcar.errors.SimulationError
+        If ``system`` is not a :class:`~railcar.lti.named.NamedSystem`, ``inputs`` is not a
+        mapping, ``outputs`` is not a sequence of groups, an input signal is not an array of
+        shape ``(N, width)`` or has non-finite values, or :func:`simulate_linear_system` refuses
+        the grid or the hold.
+    railcar.errors.SignalError
+        If an input or output group is not a group of the system.
     """
     system = as_instance("system", system, NamedSystem, "a NamedSystem", SimulationError)
     if not isinstance(inputs, Mapping):

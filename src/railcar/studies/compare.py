@@ -106,7 +106,60 @@ Progress = Callable[[int], object]
 class ComparisonConfig:
     """What to compare, on which hardware, at which speed (m/s): ``controllers`` are cases
     (:func:`railcar.controllers.case_labels`; a bare method on its first layout); a sampled loop is
-    stable when its slowest mode decays at ``min_decay_rate_per_s`` (1/s) or faster."""
+    stable when its slowest mode decays at ``min_decay_rate_per_s`` (1/s) or faster.
+
+    Parameters
+    ----------
+    speed_m_s : float, optional
+        The speed of every design and ride, m/s (finite, positive). Default
+        ``PAPER_SPEED_M_S`` (300 km/h).
+    controllers : tuple of str, optional
+        The cases, as :func:`railcar.controllers.case_labels` takes them (``"lqg@bogie"``,
+        ``"passive"``, or a bare method). Default :data:`COMPARED`: every registered method on the
+        wheelset and bogie layouts.
+    hardware : Hardware, optional
+        The actuators and digital implementation every case is judged on
+        (:class:`~railcar.evaluation.hardware.Hardware`). Default ``DEFAULT_HARDWARE`` of
+        :mod:`railcar.evaluation`.
+    duration_s : float, optional
+        The length of the run on the paper's disturbance, s (positive). Default 10 s.
+    seed : int, optional
+        The seed of that run's disturbance and of the track's synthesis (the sensor noise has the
+        hardware's own seed). Default 0.
+    target_peak_displacement_m : float, optional
+        The passive car's peak front wheelset displacement the paper's disturbance is scaled to, m.
+        Default 5 mm.
+    min_decay_rate_per_s : float, optional
+        The slowest decay rate of a stable sampled loop, 1/s (non-negative). Default
+        :data:`~railcar.controllers.base.MIN_DECAY_RATE_PER_S`.
+    track : str, optional
+        The track every case rides: a spectrum's name or a CSV file
+        (:func:`railcar.studies.ride.track_source`). Default ``DEFAULT_TRACK`` (``"erri-low"``).
+    track_duration_s : float, optional
+        The length of the ride on the track, s (positive). Default 60 s.
+    design_track : str, optional
+        What the methods that can be designed for a track are designed for: ``"ridden"`` (the
+        ``track``), ``"paper"`` (the paper's force disturbance) or a track's name or file. Default
+        ``"ridden"``.
+    nonlinear : bool, optional
+        Whether every case also rides the track on the nonlinear car. Default ``True``.
+    nonlinear_duration_s : float, optional
+        The length of the nonlinear ride, s (positive). Default
+        :data:`DEFAULT_NONLINEAR_DURATION_S` (10 s).
+
+    Raises
+    ------
+    railcar.errors.SpeedError
+        A speed that is not a finite positive number.
+    railcar.errors.ControllerSelectionError
+        An unknown case.
+    railcar.errors.ExperimentError
+        A duration that is not positive, a negative decay rate, a ``nonlinear`` that is not a
+        bool, a ``track`` that is not a string, a track file that cannot be read or has neither
+        known header, or a ``design_track`` that is not a string.
+    railcar.errors.DisturbanceError
+        An unknown track or design track name, or a track file whose rows are refused.
+    """
 
     speed_m_s: float = PAPER_SPEED_M_S
     controllers: tuple[str, ...] = COMPARED
@@ -217,6 +270,33 @@ def _nonlinear_dict(ride: NonlinearRide | NonlinearRideFailure | None, wd_improv
 
 @dataclass(frozen=True)
 class ComparisonResult:
+    """Every case of a comparison judged on the hardware, its ride on the track and on the nonlinear car.
+
+    Made by :func:`compare_controllers`; ``to_dict()`` is ``comparison.json``.
+
+    Parameters
+    ----------
+    config : ComparisonConfig
+        The settings of the comparison.
+    vehicle : VehicleParameters
+        The vehicle.
+    entries : list of ComparisonEntry
+        One per case, in the order of ``config.controllers``: its figures, or why it could not be
+        designed (:class:`ComparisonEntry`).
+    noise_trade_off : dict of str to list of dict
+        Per sensor layout, the constrained sliding-manifold search's candidates: ``nu``,
+        ``eps_s``, ``sliding_pole_per_s`` (1/s), ``noise_force_rms_n`` (N) and the displacement
+        and car acceleration rms ratios to the passive car (dimensionless).
+    track_name : str, optional
+        The name of the track ridden. Default ``""``.
+    passive_track_ride : dict, optional
+        The passive car's ride on the track (:data:`TRACK_RIDE_FIGURES`, SI), the reference of
+        the Wd improvements. Default empty.
+    passive_nonlinear_ride : NonlinearRide or NonlinearRideFailure or None, optional
+        The passive car's ride on the nonlinear car, the reference of the nonlinear Wd
+        improvements. Default ``None``: ``config.nonlinear`` off.
+    """
+
     config: ComparisonConfig
     vehicle: VehicleParameters
     entries: list[ComparisonEntry]
@@ -236,10 +316,31 @@ class ComparisonResult:
         return tuple(dict.fromkeys(measuring))
 
     def entries_on(self, layout: str) -> list[ComparisonEntry]:
-        """The cases on ``layout``, with those that measure nothing (the passive car)."""
+        """The cases on ``layout``, with those that measure nothing (the passive car).
+
+        Parameters
+        ----------
+        layout : str
+            A sensor layout, one of :attr:`layouts`.
+
+        Returns
+        -------
+        list of ComparisonEntry
+            The entries in the order of :attr:`entries`.
+        """
         return [e for e in self.entries if e.layout == layout or not CONTROLLERS[e.controller_name].measures]
 
     def to_dict(self) -> dict[str, Any]:
+        """The ``comparison.json`` content.
+
+        Returns
+        -------
+        dict
+            The setting (vehicle, speed in m/s and km/h, hardware, durations in s, seed, track),
+            the passive car's rides, ``controllers`` (each entry's ``to_dict()``),
+            ``noise_trade_off`` and ``figures_ignoring_force_limit`` (the figures computed without
+            the force limit, :data:`LIMIT_IGNORING_FIGURES`); SI units unless a key says otherwise.
+        """
         return {"vehicle": self.vehicle.name, "speed_m_s": self.config.speed_m_s,
                 "speed_km_h": m_s_to_kmh(self.config.speed_m_s), "hardware": self.config.hardware.to_dict(),
                 "duration_s": self.config.duration_s, "seed": self.config.seed,
@@ -355,7 +456,35 @@ def compare_controllers(vehicle: VehicleParameters, config: ComparisonConfig | N
     """Design and judge every controller of ``config`` on every layout, and ride each on the track
     and on the nonlinear car (module docstring); ``progress(1)`` after the passive car's ride and its
     nonlinear ride, and after each controller's design, its ride and its nonlinear ride
-    (:func:`comparison_steps`)."""
+    (:func:`comparison_steps`).
+
+    A case that cannot be designed (any :class:`~railcar.errors.RailcarError` of its design) is an
+    entry saying why, not an error of the comparison; so is a nonlinear ride that fails.
+
+    Parameters
+    ----------
+    vehicle : VehicleParameters
+        The vehicle.
+    config : ComparisonConfig or None, optional
+        The settings. Default ``None``: ``ComparisonConfig()``.
+    progress : callable or None, optional
+        Called with 1 after each step. Default ``None``.
+
+    Returns
+    -------
+    ComparisonResult
+        Every case's figures, its ride on the track and on the nonlinear car, and the passive
+        car's references.
+
+    Raises
+    ------
+    railcar.errors.ParameterError
+        ``vehicle`` that is not a :class:`~railcar.vehicle.parameters.VehicleParameters`.
+    railcar.errors.ExperimentError
+        A track or design track file that cannot be read or designed for.
+    railcar.errors.DisturbanceError
+        A track the synthesis refuses.
+    """
     config = config or ComparisonConfig()
     hardware = config.hardware
     ride = config.ride
@@ -434,6 +563,18 @@ _CASE_STEPS = 2
 
 def comparison_steps(config: ComparisonConfig) -> int:
     """The passive car's ride on the track (and on the nonlinear car), then each case's design, its
-    ride (and its nonlinear ride): the ``progress`` steps of :func:`compare_controllers`."""
+    ride (and its nonlinear ride): the ``progress`` steps of :func:`compare_controllers`.
+
+    Parameters
+    ----------
+    config : ComparisonConfig
+        The comparison's settings.
+
+    Returns
+    -------
+    int
+        The number of steps: 1 (2 with ``config.nonlinear``) for the passive car, and 2 (3) per
+        case.
+    """
     rides = 2 if config.nonlinear else 1
     return rides + (_CASE_STEPS + rides - 1) * len(config.controllers)

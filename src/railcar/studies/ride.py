@@ -18,7 +18,7 @@ Controllers: the cases of the registry (:mod:`railcar.controllers.registry`), by
 from __future__ import annotations
 
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field, fields
 from typing import Any
 
@@ -35,6 +35,7 @@ from ..controllers import (
 )
 from ..controllers.track_design import TrackDesign
 from ..dynamics import FLOOR_ACCELERATIONS, PAPER_SPEED_M_S, wheelset_delays
+from ..dynamics.assembly import check_vehicle
 from ..dynamics.plant import RELATIVE_DISPLACEMENTS, RailcarPlant
 from ..errors import DigitalImplementationError, DisturbanceError, ExperimentError, ModelRangeWarning, RailcarError
 from ..evaluation import DEFAULT_HARDWARE, Hardware
@@ -62,7 +63,7 @@ from ..excitation.track import (
     track_spectrum,
 )
 from ..lti import simulate_system, time_grid
-from ..units import as_positive, as_speed, m_s_to_kmh
+from ..units import as_instance, as_positive, as_speed, m_s_to_kmh, shown
 from ..vehicle import VehicleParameters
 from .designs import (
     DESIGN_FOR_PAPER,
@@ -92,9 +93,84 @@ PAPER_FORCE_DISTURBANCE = "paper force disturbance"
 Progress = Callable[[int], object]
 
 
+def speed_tuple(speeds_m_s: object) -> tuple[float, ...]:
+    """Speeds (m/s) as a tuple of floats: a sequence (or array) of them, or a single number as the one
+    speed; :class:`~railcar.errors.SpeedError` for a speed that is not a finite positive number (a
+    string or ``None`` included), :class:`~railcar.errors.ExperimentError` for none at all."""
+    if (isinstance(speeds_m_s, str | bytes) or not isinstance(speeds_m_s, Iterable)
+            or (isinstance(speeds_m_s, np.ndarray) and speeds_m_s.ndim == 0)):
+        return (as_speed(speeds_m_s),)
+    speeds = tuple(as_speed(v) for v in speeds_m_s)
+    if not speeds:
+        raise ExperimentError("give at least one speed")
+    return speeds
+
+
+def check_track_name(track: object) -> str:
+    """``track``, or :class:`~railcar.errors.ExperimentError` unless it is a string (a spectrum's name
+    or a CSV file's path, :func:`track_source`)."""
+    if not isinstance(track, str):
+        raise ExperimentError(f"the track must be a spectrum's name or a CSV file's path (a string), got "
+                              f"{shown(track)}")
+    return track
+
+
 @dataclass(frozen=True)
 class RideConfig:
-    """What to ride on, how fast (m/s; the first speed is the main one), with which controllers."""
+    """What to ride on, how fast (m/s; the first speed is the main one), with which controllers.
+
+    Parameters
+    ----------
+    track : str, optional
+        The track: a spectrum's name or a CSV file (:func:`track_source`; read by
+        :func:`run_ride`). Default ``DEFAULT_TRACK`` (``"erri-low"``).
+    speeds_m_s : tuple of float or float, optional
+        The speeds, m/s (finite, positive), at least one; the first is the main one (the
+        simulation and the equal-force comparison). A single number is the one speed (stored as a
+        tuple of one, :func:`speed_tuple`). Default ``(PAPER_SPEED_M_S,)`` (300 km/h).
+    controllers : tuple of str, optional
+        The cases, as :func:`railcar.controllers.case_labels` takes them. Default the passive car
+        and the sliding-manifold design on wheelset and on bogie sensors.
+    hardware : Hardware, optional
+        The actuators and digital implementation
+        (:class:`~railcar.evaluation.hardware.Hardware`). Default ``DEFAULT_HARDWARE`` of
+        :mod:`railcar.evaluation`.
+    band_wavelengths_m : tuple of (float, float), optional
+        The track's band, shortest and longest wavelength, m. Default
+        :data:`~railcar.excitation.track.DEFAULT_BAND_WAVELENGTHS_M` (3 to 150 m).
+    flange_clearance_m : float, optional
+        The wheelset-to-track displacement at which the flange meets the rail, m (positive).
+        Default ``DEFAULT_FLANGE_CLEARANCE_M`` of :mod:`railcar.evaluation.ride` (5 mm).
+    duration_s : float, optional
+        The length of the seeded simulation, s (positive). Default 60 s.
+    seed : int, optional
+        The seed of the track's synthesis (the sensor noise has the hardware's own seed). Default 0.
+    simulate : bool, optional
+        Whether to run the seeded simulation at the main speed. Default ``True``.
+    equal_force_n : float or None, optional
+        The rms control force of the equal-force comparison, N (positive). Default ``None``: the
+        smallest of the stable active controllers' at the main speed.
+    points : int, optional
+        The number of frequencies of the stationary ride. Default ``RIDE_POINTS`` of
+        :mod:`railcar.evaluation.ride` (3000).
+    design_track : str, optional
+        What the designs that can be designed for a track are designed for: ``"ridden"`` (the
+        track ridden), ``"paper"`` (the paper's force disturbance) or a track's name or file.
+        Default ``"ridden"``.
+
+    Raises
+    ------
+    railcar.errors.SpeedError
+        A speed that is not a finite positive number.
+    railcar.errors.ControllerSelectionError
+        An unknown case.
+    railcar.errors.ExperimentError
+        No speed, a duration, flange clearance or equal force that is not positive, a ``track``
+        or ``design_track`` that is not a string, or a design track file that cannot be read or
+        has neither known header.
+    railcar.errors.DisturbanceError
+        An unknown design track name, or a design track file whose rows are refused.
+    """
 
     track: str = DEFAULT_TRACK
     speeds_m_s: tuple[float, ...] = (PAPER_SPEED_M_S,)
@@ -113,9 +189,8 @@ class RideConfig:
     design_track: str = DESIGN_FOR_RIDDEN
 
     def __post_init__(self) -> None:
-        if not self.speeds_m_s:
-            raise ExperimentError("give at least one speed")
-        object.__setattr__(self, "speeds_m_s", tuple(as_speed(v) for v in self.speeds_m_s))
+        object.__setattr__(self, "speeds_m_s", speed_tuple(self.speeds_m_s))
+        check_track_name(self.track)
         object.__setattr__(self, "controllers", case_labels(self.controllers))
         object.__setattr__(self, "duration_s", as_positive("duration", self.duration_s, "s", ExperimentError))
         as_positive("flange clearance", self.flange_clearance_m, "m", ExperimentError)
@@ -128,6 +203,7 @@ class RideConfig:
 
     @property
     def speed_m_s(self) -> float:
+        """The main speed, the first of ``speeds_m_s``, m/s."""
         return self.speeds_m_s[0]
 
 
@@ -239,6 +315,31 @@ NO_LIMIT_MARK = "^"
 
 @dataclass(frozen=True)
 class RideResult:
+    """Every controller's ride at every speed, and at equal rms control force.
+
+    Made by :func:`run_ride`; ``to_dict()`` is ``ride.json``.
+
+    Parameters
+    ----------
+    config : RideConfig
+        The settings of the ride.
+    vehicle : VehicleParameters
+        The vehicle.
+    track_name : str
+        The name of the track ridden.
+    entries : list of RideEntry
+        One per controller and speed, speed by speed (:class:`RideEntry`): its stationary ride, its
+        simulation at the main speed, or why it has none.
+    equal_force : list of RideEntry
+        At the main speed, each stable active controller with its output scaled to the rms force
+        ``equal_force_n``.
+    equal_force_n : float or None
+        The rms control force of the equal-force comparison, N (``None``: no comparison).
+    model_range_warnings : tuple of str, optional
+        One line per ride whose wheelsets reach the flange more often than
+        :data:`FLANGE_WARNING_PROBABILITY` (the linear model has left its range). Default ``()``.
+    """
+
     config: RideConfig
     vehicle: VehicleParameters
     track_name: str
@@ -249,9 +350,33 @@ class RideResult:
     model_range_warnings: tuple[str, ...] = ()
 
     def at(self, speed_m_s: float) -> list[RideEntry]:
+        """The entries at one speed.
+
+        Parameters
+        ----------
+        speed_m_s : float
+            One of ``config.speeds_m_s``, m/s (compared exactly).
+
+        Returns
+        -------
+        list of RideEntry
+            The entries at that speed, in the order of ``config.controllers``.
+        """
         return [e for e in self.entries if e.speed_m_s == speed_m_s]
 
     def to_dict(self) -> dict[str, Any]:
+        """The ``ride.json`` content.
+
+        Returns
+        -------
+        dict
+            The setting (vehicle, track, speeds in m/s and km/h, band in m, flange clearance, floor
+            height, hardware, duration, seed), ``controllers`` (the main speed's entries with
+            their simulated Wd improvement in dB), ``speed_sweep`` (the other speeds' entries),
+            ``equal_force_n`` (N) and ``equal_force``, ``model_range_warnings`` and
+            ``figures_ignoring_force_limit`` (:data:`LIMIT_IGNORING_FIGURES`); SI units unless a
+            key says otherwise.
+        """
         c = self.config
         return {"vehicle": self.vehicle.name, "track": self.track_name, "speed_m_s": c.speed_m_s,
                 "speed_km_h": m_s_to_kmh(c.speed_m_s), "speeds_km_h": [m_s_to_kmh(v) for v in c.speeds_m_s],
@@ -275,10 +400,11 @@ SPECTRUM_TABLE_HEADER = ("spatial_frequency_rad_m", "psd_m2_per_rad_m")
 
 def track_source(name: str) -> tuple[TrackSpectrum | None, MeasuredTrack | None]:
     """A spectrum by name, or a CSV file told apart by its header line: ``position_m,alignment_m``
-    (a measured track) or ``spatial_frequency_rad_m,psd_m2_per_rad_m`` (a spectrum table)."""
+    (a measured track) or ``spatial_frequency_rad_m,psd_m2_per_rad_m`` (a spectrum table); a ``name``
+    that is not a string is an :class:`~railcar.errors.ExperimentError`."""
     from pathlib import Path
 
-    if not Path(name).is_file():
+    if not Path(check_track_name(name)).is_file():
         return track_spectrum(name), None
     try:
         with open(name, encoding="utf-8") as stream:
@@ -428,8 +554,43 @@ def equal_force_gain(controller: Controller, plant: RailcarPlant, spectrum: Trac
 
 def run_ride(vehicle: VehicleParameters, config: RideConfig | None = None, progress: Progress | None = None
              ) -> RideResult:
-    """Every controller of ``config`` at every speed (module docstring); ``progress(1)`` per step."""
-    config = config or RideConfig()
+    """Every controller of ``config`` at every speed (module docstring); ``progress(1)`` per step.
+
+    A controller that cannot be designed (any :class:`~railcar.errors.RailcarError` of its design)
+    is an entry saying why, not an error of the ride. Rides whose wheelsets reach the flange more
+    often than :data:`FLANGE_WARNING_PROBABILITY` are also issued as a
+    :class:`~railcar.errors.ModelRangeWarning`.
+
+    Parameters
+    ----------
+    vehicle : VehicleParameters
+        The vehicle.
+    config : RideConfig or None, optional
+        The settings. Default ``None``: ``RideConfig()``.
+    progress : callable or None, optional
+        Called with 1 after each controller at each speed and each equal-force ride. Default
+        ``None``.
+
+    Returns
+    -------
+    RideResult
+        Every entry, the equal-force entries and the model-range warnings.
+
+    Raises
+    ------
+    railcar.errors.ParameterError
+        ``vehicle`` that is not a :class:`~railcar.vehicle.parameters.VehicleParameters` (refused
+        before anything is designed, as :func:`railcar.studies.compare.compare_controllers` does).
+    railcar.errors.ExperimentError
+        ``config`` that is not a :class:`RideConfig`, or a track or design track file that cannot
+        be read, has neither known header, or cannot be designed for.
+    railcar.errors.DisturbanceError
+        An unknown track, a track file whose rows are refused, or a track the synthesis or the
+        periodogram refuses.
+    """
+    vehicle = check_vehicle(vehicle)
+    config = RideConfig() if config is None else as_instance("config", config, RideConfig, "a RideConfig",
+                                                             ExperimentError)
     spectrum, measured = track_source(config.track)
     wanted = any(track_designed(name) for name in config.controllers)
     design = design_track_of(config, spectrum, measured) if wanted else None
@@ -504,5 +665,22 @@ def _model_range(entries: list[RideEntry], config: RideConfig) -> tuple[str, ...
 
 
 def ride_steps(config: RideConfig) -> int:
+    """The ``progress`` steps of :func:`run_ride`: one per controller and speed, one per active
+    controller for the equal-force ride.
+
+    An active controller that cannot be designed or whose stationary ride is unstable has no
+    equal-force ride, and reports one step fewer.
+
+    Parameters
+    ----------
+    config : RideConfig
+        The ride's settings.
+
+    Returns
+    -------
+    int
+        ``len(speeds_m_s) * len(controllers)`` plus the number of controllers other than
+        ``passive``.
+    """
     active = sum(1 for name in config.controllers if name != "passive")
     return len(config.speeds_m_s) * len(config.controllers) + active

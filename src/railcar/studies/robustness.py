@@ -95,7 +95,7 @@ from ..units import as_integer, as_speed, kmh_to_m_s, m_s_to_kmh
 from ..vehicle import SampleSet, UncertaintyModel, VehicleParameters, load_uncertainty
 from .designs import design_controller, evaluation_plant
 from .hunting import HuntingConfig, search_nonlinear_critical
-from .ride import design_track_named
+from .ride import design_track_named, speed_tuple
 
 __all__ = [
     "DEFAULT_ROBUSTNESS_CONTROLLERS",
@@ -214,7 +214,110 @@ NONLINEAR_STATUSES = ("bracketed", "hunting_at_lowest", "no_hunting", "failed")
 
 @dataclass(frozen=True)
 class RobustnessConfig:
-    """What to sweep (SI; speeds in m/s) and where to run it."""
+    """What to sweep (SI; speeds in m/s) and where to run it.
+
+    Parameters
+    ----------
+    samples : int, optional
+        The number of seeded uncertain vehicles, at least 1. Default 1000.
+    seed : int, optional
+        The seed of the samples, at least 0. Default 0.
+    method : str, optional
+        The sampling method, ``"latin-hypercube"`` or ``"monte-carlo"``
+        (:meth:`~railcar.vehicle.uncertainty.UncertaintyModel.sample`, which checks it). Default
+        ``"latin-hypercube"``.
+    uncertainty : str or None, optional
+        The uncertainty model: a bundled model's name or a TOML file
+        (:func:`~railcar.vehicle.uncertainty.load_uncertainty`, read by :func:`run_robustness`).
+        Default ``None``: the bundled default.
+    controllers : tuple of str, optional
+        The cases, as :func:`railcar.controllers.case_labels` takes them. Default
+        :data:`DEFAULT_ROBUSTNESS_CONTROLLERS`.
+    speeds_m_s : tuple of float or float, optional
+        The speeds every sample is judged at, m/s (finite, positive), at least one; the first is
+        the one of the worst-case search and the nonlinear critical speeds. A single number is the
+        one speed (stored as a tuple of one, :func:`railcar.studies.ride.speed_tuple`). Default
+        ``(PAPER_SPEED_M_S,)`` (300 km/h).
+    design_speed_m_s : float, optional
+        The speed the controllers are designed at, on the nominal vehicle, m/s (finite, positive).
+        Default ``PAPER_SPEED_M_S``.
+    hardware : Hardware, optional
+        The actuators and digital implementation (:class:`~railcar.evaluation.hardware.Hardware`).
+        Default ``DEFAULT_HARDWARE`` of :mod:`railcar.evaluation`.
+    sampled : bool, optional
+        Judge each active controller's loop through the digital implementation
+        (``sampled_spectral_radius``), and run the nonlinear search through the hardware (else
+        continuous with the force limit). Default ``True``.
+    eps_margin : bool, optional
+        Scan Theorem 1's eps_0 of each sample for the sliding-manifold designs (``eps_0_s``,
+        ``eps_margin``). Default ``True``.
+    covariance : bool, optional
+        Compute the H2 figures (:data:`H2_METRICS`) from the closed loop's Lyapunov equation.
+        Default ``True``.
+    ride_track : str or None, optional
+        A track spectrum's name or spectrum table file
+        (:func:`~railcar.excitation.track.track_spectrum`) to judge each sample's ride on
+        (:data:`RIDE_METRICS`). Default ``None``: no ride.
+    design_track : str, optional
+        What the methods that can be designed for a track are designed for: a track's name or
+        file, or ``"paper"`` (:func:`railcar.studies.ride.design_track_named`). Default
+        ``DEFAULT_TRACK`` (``"erri-low"``).
+    robust_cars : int, optional
+        Design each controller over this many seeded uncertain cars (seed 1, not the sweep's);
+        not with ``critical_speeds``. Default 0: on the nominal car.
+    worst_case : bool, optional
+        Search each controller's worst case at the first speed. Default ``True``.
+    corners : int, optional
+        The corners of the uncertainty box the worst-case search tries first, at least 1. Default
+        :data:`DEFAULT_CORNERS` (256).
+    critical_speeds : bool, optional
+        Find each controller's closed-loop critical speed on the nominal vehicle, designed once and
+        scheduled with speed. Default ``True``.
+    stability_map : bool, optional
+        Map each controller's stability over conicity and speed on the nominal vehicle. Default
+        ``True``.
+    nonlinear : bool, optional
+        Find each sample's nonlinear critical speed with each controller (the module
+        docstring). Default ``False``.
+    nonlinear_from_m_s : float, optional
+        The lowest speed of that search, m/s, below ``design_speed_m_s``. Default
+        ``NONLINEAR_RANGE_M_S[0]`` (100 km/h).
+    nonlinear_to_m_s : float, optional
+        The highest speed of the search, where the car starts hunting, m/s, at least
+        ``design_speed_m_s``. Default ``NONLINEAR_RANGE_M_S[1]`` (500 km/h).
+    nonlinear_step_m_s : float, optional
+        The step the speed is lowered by, m/s (positive). Default ``NONLINEAR_STEP_M_S``
+        (20 km/h).
+    nonlinear_bisection_steps : int, optional
+        The bisections after the steps, at least 0. Default ``NONLINEAR_BISECTION_STEPS`` (5).
+    nonlinear_settle_s : float, optional
+        How long each speed is run before it is measured, s (positive). Default
+        ``HuntingConfig.settle_s`` (6 s).
+    nonlinear_measure_s : float, optional
+        How long each speed is measured, s (positive). Default ``HuntingConfig.measure_s`` (2 s).
+    workers : int, optional
+        Local worker processes, at least 1 (:func:`railcar.parallel.check_workers`). Default 1.
+    scheduler : str or None, optional
+        A Dask scheduler's address (``tcp://host:port``) to run on instead. Default ``None``:
+        here.
+
+    Raises
+    ------
+    railcar.errors.ExperimentError
+        ``samples``, ``seed``, ``workers``, ``corners``, ``robust_cars`` or the bisection steps out
+        of range or not integers, ``robust_cars`` with ``critical_speeds``, no speed, a design
+        track that cannot be read or designed for, or (with ``nonlinear``) a search range, step or
+        time that is not positive, or a range that does not hold the design speed above its
+        lowest speed.
+    railcar.errors.ParallelError
+        More workers than this machine can usefully run, or a scheduler address of the wrong form.
+    railcar.errors.DisturbanceError
+        An unknown ride or design track name.
+    railcar.errors.SpeedError
+        A speed that is not a finite positive number.
+    railcar.errors.ControllerSelectionError
+        An unknown case.
+    """
 
     samples: int = 1000
     seed: int = 0
@@ -270,9 +373,7 @@ class RobustnessConfig:
         if self.robust_cars and self.critical_speeds:
             raise ExperimentError(f"designs over {self.robust_cars} uncertain cars are not designed again at every "
                                   f"speed of the critical-speed search: give --no-speed-search too")
-        if not self.speeds_m_s:
-            raise ExperimentError("give at least one speed")
-        object.__setattr__(self, "speeds_m_s", tuple(as_speed(v) for v in self.speeds_m_s))
+        object.__setattr__(self, "speeds_m_s", speed_tuple(self.speeds_m_s))
         object.__setattr__(self, "design_speed_m_s", as_speed(self.design_speed_m_s))
         object.__setattr__(self, "controllers", case_labels(self.controllers))
         if self.nonlinear:
@@ -287,7 +388,21 @@ class RobustnessConfig:
     def hunting_config(self) -> HuntingConfig:
         """The settings of the nonlinear critical speed's search
         (:func:`~railcar.studies.hunting.search_nonlinear_critical`): the hunting study's, with this
-        sweep's range, hardware and design speed, and nothing but the search."""
+        sweep's range, hardware and design speed, and nothing but the search.
+
+        Returns
+        -------
+        HuntingConfig
+            The search's settings (:class:`~railcar.studies.hunting.HuntingConfig`): the range,
+            step and design speed in m/s, the settling and measuring times in s, the bisection
+            steps, the hardware and ``sampled``; no compared runs, ramp or continuation.
+
+        Raises
+        ------
+        railcar.errors.ExperimentError
+            A range, step or time that is not positive, a highest speed not above the lowest, or
+            negative bisection steps.
+        """
         return HuntingConfig(from_m_s=self.nonlinear_from_m_s, to_m_s=self.nonlinear_to_m_s,
                              step_m_s=self.nonlinear_step_m_s, design_speed_m_s=self.design_speed_m_s,
                              hardware=self.hardware, settle_s=self.nonlinear_settle_s,
@@ -300,19 +415,56 @@ class RobustnessConfig:
         return NONLINEAR_CHUNK_SAMPLES if self.nonlinear else CHUNK_SAMPLES
 
     def rows(self) -> int:
-        """Rows of the table: one per sample, controller and speed."""
+        """Rows of the table: one per sample, controller and speed.
+
+        Returns
+        -------
+        int
+            ``samples * len(controllers) * len(speeds_m_s)``.
+        """
         return self.samples * len(self.controllers) * len(self.speeds_m_s)
 
     def memory_estimate_bytes(self, model: UncertaintyModel, in_folder: bool = False) -> float:
         """Memory the sweep needs in this process: the sample table (its values and its points of the
         unit cube, 8 bytes each) and the rows (:data:`ROW_BYTES` each held in memory,
-        :data:`FOLDER_ROW_BYTES` each kept in a folder, ``in_folder``)."""
+        :data:`FOLDER_ROW_BYTES` each kept in a folder, ``in_folder``).
+
+        With ``nonlinear``, each row takes :data:`NONLINEAR_ROW_BYTES` more.
+
+        Parameters
+        ----------
+        model : UncertaintyModel
+            The uncertainty model sampled (its number of parameters sizes the sample table).
+        in_folder : bool, optional
+            Whether the rows are kept in the sweep's folder rather than in memory. Default
+            ``False``.
+
+        Returns
+        -------
+        float
+            The estimate, bytes.
+        """
         row_bytes = (FOLDER_ROW_BYTES if in_folder else ROW_BYTES) + (NONLINEAR_ROW_BYTES if self.nonlinear else 0)
         return 2.0 * self.samples * len(model.names) * 8 + float(self.rows()) * row_bytes
 
     def check_memory(self, model: UncertaintyModel, in_folder: bool = False) -> None:
         """:class:`~railcar.errors.ExperimentError` when the sweep cannot fit in the memory available,
-        its rows held in memory or, ``in_folder``, kept in the sweep's folder."""
+        its rows held in memory or, ``in_folder``, kept in the sweep's folder.
+
+        Parameters
+        ----------
+        model : UncertaintyModel
+            The uncertainty model sampled.
+        in_folder : bool, optional
+            Whether the rows are kept in the sweep's folder rather than in memory. Default
+            ``False``.
+
+        Raises
+        ------
+        railcar.errors.ExperimentError
+            :meth:`memory_estimate_bytes` exceeds the share of the available memory a study may
+            use (:func:`railcar.memory.check_fits`); the message says how to shrink the sweep.
+        """
         def plural(count: int, noun: str) -> str:
             return f"{count} {noun}{'' if count == 1 else 's'}"
 
@@ -324,7 +476,23 @@ class RobustnessConfig:
                    f"{plural(len(self.speeds_m_s), 'speed')} each)", ExperimentError, advice)
 
     def fingerprint(self, model: UncertaintyModel, nominal: VehicleParameters) -> str:
-        """What the per-sample results depend on (not where they run): a resumed sweep must match."""
+        """What the per-sample results depend on (not where they run): a resumed sweep must match.
+
+        Parameters
+        ----------
+        model : UncertaintyModel
+            The uncertainty model sampled.
+        nominal : VehicleParameters
+            The nominal vehicle the samples are drawn around.
+
+        Returns
+        -------
+        str
+            The first 16 hexadecimal digits of the SHA-256 of the settings, the model and the
+            vehicle's values (not the workers, the scheduler, the worst-case search and its
+            corners, the critical speeds or the stability maps; the nonlinear search only when
+            ``nonlinear`` is on).
+        """
         relevant = {"samples": self.samples, "seed": self.seed, "method": self.method,
                     "controllers": list(self.controllers), "speeds_m_s": list(self.speeds_m_s),
                     "design_speed_m_s": self.design_speed_m_s, "hardware": self.hardware.to_dict(),
@@ -924,7 +1092,40 @@ class RowTally:
 class RobustnessResult:
     """The sweep: its settings, the table of rows (held in memory, or read again from the sweep's
     ``samples.jsonl`` on each pass) and what one pass over it found (:class:`RowTally`), the worst
-    cases, critical speeds and stability maps."""
+    cases, critical speeds and stability maps.
+
+    Made by :func:`run_robustness`.
+
+    Parameters
+    ----------
+    config : RobustnessConfig
+        The sweep's settings.
+    vehicle : VehicleParameters
+        The nominal vehicle.
+    model : UncertaintyModel
+        The uncertainty model sampled.
+    table : SweepStore or _RowsInMemory
+        The rows: the sweep's store (:class:`SweepStore`) or, without an output folder, the rows
+        held in memory. A row holds the sample, the controller, the speed (km/h), the figures of
+        :data:`METRICS` (SI) and the sample's parameters (``param_<name>``).
+    tally : RowTally
+        What one pass over the rows found: the summaries, the first speed's largest real parts,
+        the columns and the failed samples.
+    worst_case : dict of str to dict, optional
+        Per controller, its worst-case search at the first speed. Default empty.
+    critical_speeds : dict of str to dict, optional
+        Per controller, its critical speed on the nominal vehicle: ``critical_speed_km_h`` (km/h)
+        and, for an active controller, the searches ``fixed`` (designed once) and ``scheduled``
+        (designed again at every speed, for a method that can be) of
+        :func:`closed_loop_critical_speed`. Default empty.
+    stability_maps : dict of str to numpy.ndarray, optional
+        Per controller, the largest closed-loop real part (1/s) over the conicities and speeds of
+        ``map_axes``. Default empty.
+    map_axes : tuple of numpy.ndarray or None, optional
+        The stability maps' conicities (dimensionless) and speeds (m/s). Default ``None``: no map.
+    resumed_samples : int, optional
+        The samples found finished in the store when the sweep was resumed. Default 0.
+    """
 
     config: RobustnessConfig
     vehicle: VehicleParameters
@@ -938,7 +1139,14 @@ class RobustnessResult:
     resumed_samples: int = 0
 
     def iter_rows(self) -> Iterator[dict[str, Any]]:
-        """Every row, by sample (from the store: one sample's rows in memory at a time)."""
+        """Every row, by sample (from the store: one sample's rows in memory at a time).
+
+        Returns
+        -------
+        iterator of dict
+            The rows: sample, controller, speed (km/h) and the figures of :data:`METRICS` (SI),
+            or a failed sample's ``error``, and the sample's parameters (``param_<name>``, SI).
+        """
         return self.table.iter_rows()
 
     @property
@@ -948,19 +1156,65 @@ class RobustnessResult:
         return list(self.iter_rows())
 
     def failed_samples(self) -> dict[int, str]:
-        """The samples that could not be evaluated, each with its error."""
+        """The samples that could not be evaluated, each with its error.
+
+        Returns
+        -------
+        dict of int to str
+            Sample number to its error message.
+        """
         return dict(self.tally.failed)
 
     def rows_for(self, controller: str, speed_km_h: float | None = None) -> list[dict[str, Any]]:
+        """The rows of one controller at one speed, by sample.
+
+        Parameters
+        ----------
+        controller : str
+            A case label of ``config.controllers``.
+        speed_km_h : float or None, optional
+            The speed, km/h, as the rows hold it (compared exactly). Default ``None``: the first
+            speed.
+
+        Returns
+        -------
+        list of dict
+            The rows (see :meth:`iter_rows`).
+        """
         speed = m_s_to_kmh(self.config.speeds_m_s[0]) if speed_km_h is None else speed_km_h
         return [r for r in self.iter_rows() if r["controller"] == controller and r["speed_km_h"] == speed]
 
     def abscissae(self, controller: str) -> np.ndarray:
         """The largest closed-loop real part (1/s) of every judged sample of ``controller`` at the
-        first speed, by sample."""
+        first speed, by sample.
+
+        Parameters
+        ----------
+        controller : str
+            A case label of ``config.controllers``.
+
+        Returns
+        -------
+        numpy.ndarray of shape (judged,)
+            The largest real parts, 1/s (the failed samples left out).
+        """
         return self.tally.abscissae(controller, m_s_to_kmh(self.config.speeds_m_s[0]))[0]
 
     def summary(self, controller: str) -> dict[str, Any]:
+        """One controller's summary: at the first speed, by speed, its worst case and critical speed.
+
+        Parameters
+        ----------
+        controller : str
+            A case label of ``config.controllers``.
+
+        Returns
+        -------
+        dict
+            ``controller``, the first speed's summary (counts, the worst row and the percentiles
+            of :data:`PERCENTILE_METRICS`, SI), ``by_speed_km_h`` (each speed's summary keyed by
+            its km/h), ``worst_case`` and ``critical_speed`` (``None`` when not searched).
+        """
         out: dict[str, Any] = {}
         for speed in self.config.speeds_m_s:
             out[f"{m_s_to_kmh(speed):g}"] = self.tally.summary(controller, m_s_to_kmh(speed))
@@ -969,6 +1223,15 @@ class RobustnessResult:
                 "worst_case": self.worst_case.get(controller), "critical_speed": self.critical_speeds.get(controller)}
 
     def to_dict(self) -> dict[str, Any]:
+        """The sweep's summary as JSON-ready data.
+
+        Returns
+        -------
+        dict
+            The setting (vehicle, uncertainty model, samples, seed, method, speeds and design
+            speed in km/h, design track, robust cars, hardware), ``resumed_samples``,
+            ``passive_critical_speed_km_h`` and ``controllers`` (each :meth:`summary`).
+        """
         c = self.config
         return {"vehicle": self.vehicle.name, "uncertainty": self.model.to_dict(), "samples": c.samples,
                 "seed": c.seed, "method": c.method, "speeds_km_h": [m_s_to_kmh(v) for v in c.speeds_m_s],
@@ -979,11 +1242,32 @@ class RobustnessResult:
                 "controllers": [self.summary(name) for name in c.controllers]}
 
     def table_columns(self) -> list[str]:
-        """The table's columns: every key of the rows, in the order they first appear."""
+        """The table's columns: every key of the rows, in the order they first appear.
+
+        Returns
+        -------
+        list of str
+            The column names.
+        """
         return list(self.tally.columns)
 
 
 def robustness_steps(config: RobustnessConfig) -> int:
+    """The ``progress`` steps of :func:`run_robustness`: one per task of samples, then one per
+    controller for each of the worst-case search, the critical speeds and the stability map asked
+    for.
+
+    Parameters
+    ----------
+    config : RobustnessConfig
+        The sweep's settings.
+
+    Returns
+    -------
+    int
+        ``ceil(samples / chunk_samples)`` plus ``len(controllers)`` times the number of
+        ``worst_case``, ``critical_speeds`` and ``stability_map`` that are on.
+    """
     return int(np.ceil(config.samples / config.chunk_samples)) + len(config.controllers) * (
         int(config.worst_case) + int(config.critical_speeds) + int(config.stability_map))
 
@@ -1073,7 +1357,47 @@ def run_robustness(vehicle: VehicleParameters, config: RobustnessConfig | None =
                    progress: Progress | None = None) -> RobustnessResult:
     """The sweep of the module docstring; with ``out_dir`` every finished sample is kept in its
     ``samples.jsonl`` (``resume`` continues one), and the summaries are read from it (the module
-    docstring says what memory a row still takes)."""
+    docstring says what memory a row still takes).
+
+    A sample the model cannot build (any :class:`~railcar.errors.RailcarError`) is a failed
+    sample, kept with its error (:meth:`RobustnessResult.failed_samples`), not an error of the
+    sweep, unless every sample fails.
+
+    Parameters
+    ----------
+    vehicle : VehicleParameters
+        The nominal vehicle: the controllers are designed on it, the samples drawn around it.
+    config : RobustnessConfig or None, optional
+        The settings. Default ``None``: ``RobustnessConfig()``.
+    out_dir : str or os.PathLike or None, optional
+        The folder whose ``samples.jsonl`` keeps every finished sample; made if it does not exist.
+        Default ``None``: the rows are held in memory and nothing is kept.
+    resume : bool, optional
+        Continue the sweep stored in ``out_dir`` (its fingerprint must match). Default ``False``.
+    progress : callable or None, optional
+        Called with the number of steps done as the work advances (:func:`robustness_steps` in
+        all). Default ``None``.
+
+    Returns
+    -------
+    RobustnessResult
+        The table of rows, its summaries, the worst cases, critical speeds and stability maps.
+
+    Raises
+    ------
+    railcar.errors.UncertaintyError
+        An uncertainty model that cannot be read, an unknown sampling method, or a model that
+        does not fit the vehicle (:meth:`~railcar.vehicle.uncertainty.UncertaintyModel.sample`).
+    railcar.errors.ExperimentError
+        A sweep too large for the memory, ``resume`` without a stored sweep in ``out_dir``, a
+        folder that already holds a sweep without ``resume``, a stored sweep of other settings,
+        a design track that cannot be designed for, or every sample failing.
+    railcar.errors.DesignError
+        A controller that cannot be designed on the nominal vehicle.
+    railcar.errors.ParallelError
+        A cluster that cannot be reached or loses its workers (the message says where the
+        finished samples are kept).
+    """
     config = config or RobustnessConfig()
     model = load_uncertainty(config.uncertainty)
     config.check_memory(model, in_folder=out_dir is not None)
