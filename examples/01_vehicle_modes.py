@@ -40,7 +40,8 @@ default = railcar.VehicleParameters.default()
 print(car.name, "- yaw damping C_bx =", car.C_bx, "N s/m; the default car's:", default.C_bx, "N s/m")
 
 # %% [markdown]
-# ## The modes at 300 km/h
+# The modes at 300 km/h
+# ---------------------
 # The plant's 34 eigenvalues in complex pairs, each with its frequency, damping ratio and the
 # degrees of freedom that dominate its shape.
 
@@ -51,7 +52,8 @@ for mode in modes[:5]:
     print(f"{mode.frequency_hz:6.2f} Hz  damping {100 * mode.damping_ratio:6.2f} %")
 
 # %% [markdown]
-# ## The critical speed
+# The critical speed
+# ------------------
 # railcar brackets the speed where the spectral abscissa crosses zero and refines it by Brent's
 # method. The yaw dampers raise it, by less than one might hope: the least damped mode at 300 km/h
 # is still only about 3 % damped, so yaw dampers alone do not make this car a 300 km/h car.
@@ -63,7 +65,8 @@ print(f"critical speed {3.6 * critical.speed_m_s:.1f} km/h at {critical.frequenc
       f"(default car: {3.6 * default_critical.speed_m_s:.1f} km/h)")
 
 # %% [markdown]
-# ## The stability diagram
+# The stability diagram
+# ---------------------
 
 # %%
 stability = railcar.analyse_stability(car, kmh_to_m_s(50.0), kmh_to_m_s(500.0), kmh_to_m_s(10.0))
@@ -72,7 +75,8 @@ save_figure(figure, OUT / "stability.png")
 show(OUT / "stability.png")
 
 # %% [markdown]
-# ## What this shows, checked
+# What this shows, checked
+# ------------------------
 # The spectral abscissa of the plant's state matrix, computed here by numpy, is negative 1 %
 # below the critical speed and positive 1 % above it; the least damped mode at 300 km/h is
 # damped (the car is stable in service); the yaw dampers raise the critical speed.

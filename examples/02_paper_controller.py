@@ -38,7 +38,8 @@ for name, check in controller.assumptions.as_dict().items():
     print(f"  {name}: {'holds' if check['passed'] else 'FAILS'} ({check['reference']})")
 
 # %% [markdown]
-# ## Export, and read back without railcar
+# Export, and read back without railcar
+# -------------------------------------
 # The JSON export holds the realisation ``x_c' = A x_c + B y``, ``u = C x_c + D y`` with the signal
 # names and units, and the design's record (eps, eps_0, poles, assumptions).
 
@@ -50,7 +51,8 @@ exported = control.ss(*(np.array(record[key], dtype=float) for key in "ABCD"))
 print(record["input_names"], "->", record["output_names"], "; law:", record["law"].split(";")[0])
 
 # %% [markdown]
-# ## The loop closed in python-control
+# The loop closed in python-control
+# ---------------------------------
 # The law is written ``u = K y`` (positive feedback); python-control's ``feedback`` forms the loop
 # from the plant's control inputs to its measured outputs.
 
@@ -65,7 +67,8 @@ worst_pole_error = distance[rows, columns].max()
 print(f"{loop.nstates} closed-loop poles; largest relative difference from railcar's: {worst_pole_error:.1e}")
 
 # %% [markdown]
-# ## The realisation against the left matrix fraction
+# The realisation against the left matrix fraction
+# ------------------------------------------------
 # ``controller.fraction(s)`` evaluates ``D(eps s)^-1 N(s)`` directly from its polynomial
 # coefficients, the map from the sliding variable's input ``-y`` to ``u``; the exported realisation,
 # from ``y`` to ``u``, must give its negative at every frequency.
@@ -87,7 +90,8 @@ figure.tight_layout()
 figure.savefig(OUT / "controller_gain.png")
 
 # %% [markdown]
-# ## What this shows, checked
+# What this shows, checked
+# ------------------------
 # Every assumption of Theorem 1 holds; the loop python-control closes has railcar's 42 poles to
 # 1e-9 and is stable; the realisation is the fraction to 1e-9 (railcar itself reports its
 # realisation's error, ``realization_max_relative_error``, from its own check).

@@ -34,7 +34,8 @@ result = compare_controllers(railcar.VehicleParameters.default(), config)
 table = result.to_dict()
 
 # %% [markdown]
-# ## The ride through the hardware
+# The ride through the hardware
+# -----------------------------
 # For every case: whether its sampled loop is stable (with a decay rate), its delay margin as built,
 # the floor's Wd-weighted lateral acceleration, its improvement over the passive car in the same
 # seeded run, the rms force and the fraction of time at the 10 kN limit.
@@ -65,7 +66,8 @@ figure.tight_layout()
 figure.savefig(OUT / "comparison.png")
 
 # %% [markdown]
-# ## What this shows, checked
+# What this shows, checked
+# ------------------------
 # Each dB figure is 20 log10 of the ratio of two Wd rms values of the same run, recomputed here; every
 # controller's sampled loop is stable; LQG designed for the track improves the ride on both layouts
 # within the actuators' force, at the limit less than 1 % of the time.

@@ -59,7 +59,8 @@ written = write_ride(result, OUT)
 ride = result.to_dict()
 
 # %% [markdown]
-# ## The ride at 300 km/h
+# The ride at 300 km/h
+# --------------------
 # The stationary figures (frequency domain, no force limit) beside the simulation's (30 s through
 # the hardware, the 10 kN limit included).
 
@@ -75,7 +76,8 @@ print("written:", ", ".join(path.name for path in written))
 show(OUT / "figure_ride_psd.png")
 
 # %% [markdown]
-# ## What this shows, checked
+# What this shows, checked
+# ------------------------
 # On a measured track the frequency-domain ride and the simulation are two independent computations
 # (the periodogram through the loop's frequency response; the spline through the sampled loop in
 # time): their Wd agree within 10 % for every controller (the simulation has the force limit and

@@ -43,7 +43,8 @@ for case in config["controllers"]:
     print(f"{case:10s} stable on {stable} of {len(judged)} cars ({100 * stable / len(judged):.0f} %)")
 
 # %% [markdown]
-# ## Stability against conicity
+# Stability against conicity
+# --------------------------
 # The passive car's least damped mode against each car's conicity: above about 0.17 the car hunts
 # at 300 km/h; LQG, designed for conicity 0.15, holds most of them.
 
@@ -60,7 +61,8 @@ axis.legend()
 figure.tight_layout()
 
 # %% [markdown]
-# ## What this shows, checked
+# What this shows, checked
+# ------------------------
 # Every passive row is recomputed here: the car rebuilt from the row's own parameters, its state
 # matrix's eigenvalues by numpy; the largest real part agrees to 1e-8 and so does the verdict.
 # Each LQG row's verdict is its sampled loop's: stable exactly when the spectral radius is below one.

@@ -59,7 +59,8 @@ figure.savefig(OUT / "bifurcation.png")
 show(OUT / "bifurcation.png")
 
 # %% [markdown]
-# ## What this shows, checked
+# What this shows, checked
+# ------------------------
 # The Hopf point is subcritical: the car hunts in flange contact from well below its linear critical
 # speed, with amplitudes of 10 mm and more. Each periodic orbit the continuation found is checked
 # here independently: the car's equations of motion (the numpy implementation, not the compiled
