@@ -180,3 +180,14 @@ def test_an_exported_sampled_controller_closes_the_loop_from_the_file_alone(tmp_
     M[n:n + nc, :n], M[n:n + nc, n:n + nc] = Bd @ plant.C, Ad
     M[n + nc:, :n], M[n + nc:, n:n + nc] = Dd @ plant.C, Cd
     assert np.max(np.abs(np.linalg.eigvals(M))) == pytest.approx(data["sampled_loop_spectral_radius"], rel=1e-9)
+
+
+@pytest.mark.parametrize(("rate_hz", "delay_samples"), [(1000.0, 1), (2500.0, 3), (500.0, 0)])
+def test_the_input_delay_is_the_mean_lag_of_a_delayed_held_ramp(rate_hz, delay_samples):
+    """A ramp sampled every h, delayed ``delay_samples`` samples and held lags the ramp, on average
+    over a period, by the delay a continuous design is given (``input_delay_s``)."""
+    implementation = DigitalImplementation(sample_rate_hz=rate_hz, delay_samples=delay_samples)
+    h = 1.0 / rate_hz
+    t = 10 * h + (np.arange(100_000) + 0.5) * (10 * h / 100_000)  # ten whole periods, at the midpoints of a fine grid
+    held = (np.floor(t / h) - delay_samples) * h  # the ramp's sample, d samples old, held over the period
+    assert np.mean(t - held) == pytest.approx(implementation.input_delay_s, rel=1e-4)

@@ -216,7 +216,7 @@ class LQGDesigner:
                               f"{shown(self.design_track)}")
         implementation = self.implementation or DigitalImplementation()
         noise_rms, interval_s = estimator_noise(plant, self.implementation, self.sensor_noise_rms, self.sample_time_s)
-        input_delay_s = (implementation.delay_samples + 0.5) * implementation.sample_time
+        input_delay_s = implementation.input_delay_s
 
         def design(track: TrackDesign) -> RealisedController:
             return design_for_track(plant, track, noise_rms, interval_s, input_delay_s,

@@ -205,6 +205,12 @@ class DigitalImplementation:
         """Sample period, s."""
         return 1.0 / self.sample_rate_hz
 
+    @property
+    def input_delay_s(self) -> float:
+        """The delay a continuous design sees between a measurement and its force, s: the computation
+        delay (``delay_samples``) plus half a sample, the zero-order hold's average delay."""
+        return (self.delay_samples + 0.5) * self.sample_time
+
     def with_rate(self, sample_rate_hz: float) -> DigitalImplementation:
         """The same implementation at another sample rate (Hz), the delay kept in samples.
 

@@ -368,7 +368,7 @@ def rate_trade_off(controller: Controller, plant: Any, hardware: Hardware,
         loop = sampled_loop(controller, implementation, plant)
         verdict = loop.verdict(min_decay_rate_per_s)
         stable = loop.decays(min_decay_rate_per_s)
-        delay = (implementation.delay_samples + 0.5) / rate
+        delay = implementation.input_delay_s
         ratios = disturbance_rms_ratios(controller, plant, delay) if stable else {}
         points.append({"sample_rate_hz": rate, "stable": stable, "sampled_verdict": verdict,
                        "slowest_time_constant_s": loop.time_constant_s,

@@ -108,7 +108,7 @@ def _least_force_of(context: _Context, index: int) -> LeastStabilisingForce | st
     implementation = config.hardware.implementation
     plant = build_plant(context.vehicles[index], config.speed_m_s, config.layout, config.hardware.actuator)
     design = track_design(track_spectrum(config.track))
-    delay = (implementation.delay_samples + 0.5) * implementation.sample_time
+    delay = implementation.input_delay_s
     try:
         return least_stabilising_force(plant, design, sensor_noise_levels(plant, implementation),
                                        implementation.sample_time, delay)

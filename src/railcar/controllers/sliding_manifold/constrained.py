@@ -270,7 +270,7 @@ class ConstrainedSlidingDesigner:
                               f"vehicle, speed_m_s)), got {shown(plant)}")
         if self.actuator is not None and getattr(plant, "actuator", None) is None:
             plant = plant.with_actuator(self.actuator)
-        delay = (self.implementation.delay_samples + 0.5) * self.implementation.sample_time
+        delay = self.implementation.input_delay_s
         track = self._track(plant, delay)
         cars = design_cars(plant, self.robust_cars, DESIGN_CARS_SEED)
         record: list[dict[str, Any]] = []
