@@ -48,7 +48,7 @@ from ..errors import DesignError
 from ..lti import Plant, StateSpaceRealization, balance_state_space
 from ..units import as_integer, as_positive, shown
 from .base import check_plant
-from .hinf_track import ACHIEVED_NORM_RTOL, NORM_TOLERANCE, TRACK_MODEL_ORDER, design_hinf_for_track
+from .hinf_track import ACHIEVED_NORM_RTOL, TRACK_MODEL_ORDER, closed_loop_norm, design_hinf_for_track
 from .lqg import (
     DEFAULT_ACCELERATION_SCALE_M_S2,
     DEFAULT_DISPLACEMENT_SCALE_M,
@@ -69,8 +69,8 @@ __all__ = ["ACHIEVED_NORM_RTOL", "DEFAULT_ROLLOFF_HZ", "STATE_SCALINGS", "HinfDe
 #: Above this frequency the force weight rises (by :data:`ROLLOFF_RISE` at high frequency), Hz.
 DEFAULT_ROLLOFF_HZ = 20.0
 ROLLOFF_RISE = 100.0
-# How far the closed loop's norm may exceed slycot's gamma, ACHIEVED_NORM_RTOL, and the tolerance of
-# ab13dd, NORM_TOLERANCE, are shared with the design for the track (railcar.controllers.hinf_track):
+# How far the closed loop's norm may exceed slycot's gamma, ACHIEVED_NORM_RTOL, and the check itself
+# (closed_loop_norm: the loop formed, ab13dd) are shared with the design for the track (hinf_track):
 # a synthesis that achieves gamma agrees with it to far better than 1e-3 (1e-6 in the tests); the
 # failure seen was a factor of 49.
 
@@ -266,8 +266,7 @@ class HinfDesigner:
         implementation = self.implementation or DigitalImplementation()
         noise_rms, interval_s = estimator_noise(plant, self.implementation, self.sensor_noise_rms,
                                                 DEFAULT_SAMPLE_TIME_S)
-        input_delay_s = (implementation.delay_samples + 0.5) * implementation.sample_time
-        return design_hinf_for_track(plant, self.design_track, noise_rms, interval_s, input_delay_s,
+        return design_hinf_for_track(plant, self.design_track, noise_rms, interval_s, implementation.input_delay_s,
                                      implementation.force_limit_n, self.name, self.track_model_order)
 
 
@@ -279,9 +278,7 @@ def _synthesis(P, nmeas: int, ncon: int):
 
     try:
         K, _, gamma, _ = control.hinfsyn(P, nmeas, ncon)
-        closed = P.lft(K, nu=ncon, ny=nmeas)
-        stable = bool(np.max(np.linalg.eigvals(np.asarray(closed.A)).real) < 0)
-        achieved = float(control.linfnorm(closed, NORM_TOLERANCE)[0]) if stable else np.inf
+        closed, achieved = closed_loop_norm(P, K, ncon, nmeas)
     except (ValueError, ArithmeticError, np.linalg.LinAlgError) as error:
         raise DesignError(f"the H-infinity synthesis failed: {' '.join(str(error).split())}") from None
     return K, closed, float(gamma), achieved

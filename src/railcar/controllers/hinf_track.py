@@ -51,13 +51,18 @@ from typing import Any
 import numpy as np
 import scipy.linalg
 
-from ..disturbance_band import DISTURBANCE_BANDWIDTH_HZ
 from ..errors import AnalysisError, DesignError
 from ..lti import BalancedTruncation, Plant, StateSpaceRealization, balanced_truncation
 from .base import MIN_DECAY_RATE_PER_S
 from .lqg import engineering_scales
 from .realised import RealisedController
-from .track_design import GeneralisedPlant, TrackDesign, force_budget_n, track_figures, track_generalised_plant
+from .track_design import (
+    GeneralisedPlant,
+    TrackDesign,
+    design_noise_and_budget,
+    track_figures,
+    track_generalised_plant,
+)
 
 __all__ = [
     "ACHIEVED_NORM_RTOL",
@@ -68,6 +73,7 @@ __all__ = [
     "NORM_TOLERANCE",
     "TRACK_MODEL_ORDER",
     "HinfPlant",
+    "closed_loop_norm",
     "design_hinf_for_track",
     "reduced_track_plant",
     "track_alignment_output",
@@ -229,14 +235,23 @@ class _Synthesis:
     norm: float
 
 
-def _closed_loop_norm(P: HinfPlant, K: StateSpaceRealization) -> float:
-    """The H-infinity norm of ``F_l(P, K)`` formed here (slycot ``ab13dd``); ``inf`` when it is unstable."""
+def closed_loop_norm(P: Any, K: Any, controls: int, measurements: int) -> tuple[Any, float]:
+    """The closed loop ``F_l(P, K)`` of two python-control systems, formed here, and its H-infinity
+    norm (slycot ``ab13dd`` to :data:`NORM_TOLERANCE`; ``inf`` when the loop is unstable): how both
+    H-infinity designs check what a synthesis achieved."""
     import control
 
-    closed = P.system().lft(control.ss(K.A, K.B, K.C, K.D), nu=P.controls, ny=P.measurements)
+    closed = P.lft(K, nu=controls, ny=measurements)
     if not np.max(np.linalg.eigvals(np.asarray(closed.A)).real) < 0:
-        return float("inf")
-    return float(control.linfnorm(closed, NORM_TOLERANCE)[0])
+        return closed, float("inf")
+    return closed, float(control.linfnorm(closed, NORM_TOLERANCE)[0])
+
+
+def _closed_loop_norm(P: HinfPlant, K: StateSpaceRealization) -> float:
+    """:func:`closed_loop_norm` of the scaled plant and a scaled controller."""
+    import control
+
+    return closed_loop_norm(P.system(), control.ss(K.A, K.B, K.C, K.D), P.controls, P.measurements)[1]
 
 
 def _at_gamma(P: HinfPlant, gamma: float) -> _Synthesis | None:
@@ -304,20 +319,10 @@ def design_hinf_for_track(plant: Plant, design: TrackDesign, noise_rms: np.ndarr
     (one per measured output) sampled every ``sample_time_s``, behind the input delay; the track's
     model reduced to ``track_order`` states. :class:`~railcar.errors.DesignError` when no force
     weight tried gives a loop within the force budget."""
-    noise = np.asarray(noise_rms, dtype=float)
-    if noise.shape != (plant.C.shape[0],) or not np.all(noise > 0):
-        raise DesignError(f"an H-infinity design for the track needs a positive noise rms for each of the "
-                          f"{plant.C.shape[0]} measured outputs, got {noise.tolist()}")
-    budget = design.force_budget_rms_n
-    if budget is None:
-        budget = force_budget_n(force_limit_n, plant.B.shape[1], design.limit_fraction)
-    if budget is None:
-        raise DesignError("an H-infinity design for the track needs a force budget: give one, or a hardware "
-                          "force limit")
+    noise, budget = design_noise_and_budget(plant, design, noise_rms, force_limit_n)
     full = track_generalised_plant(plant, design, input_delay_s)
     reduced, reduction = reduced_track_plant(full, plant, track_order)
-    # the model-error force on the wheelsets, white over the paper's band, as the H2 design's estimator takes it
-    model_error_n = design.model_error_force_rms_n / np.sqrt(2 * DISTURBANCE_BANDWIDTH_HZ)
+    model_error_n = design.model_error_force_density_n  # as the H2 design's estimator takes it
     description = (f"H-infinity design for the {design.track.name} track (slycot sb10ad on its generalised plant, "
                    f"the track reduced to {reduction.order} states)")
     attempts: list[dict[str, Any]] = []

@@ -63,6 +63,7 @@ __all__ = [
     "TrackFigures",
     "TrackShaping",
     "design_for_track",
+    "design_noise_and_budget",
     "force_budget_n",
     "least_stabilising_force",
     "track_figures",
@@ -141,12 +142,37 @@ class TrackDesign:
         if not as_positive("roll-off ratio", self.rolloff_ratio, "", DesignError) >= 1.0:
             raise DesignError(f"the roll-off ratio must be at least 1, got {self.rolloff_ratio:g}")
 
+    @property
+    def model_error_force_density_n(self) -> float:
+        """The model-error force on each wheelset as white noise, N per unit of unit-intensity white
+        noise: :attr:`model_error_force_rms_n` spread evenly over the paper's disturbance band
+        (:data:`~railcar.disturbance_band.DISTURBANCE_BANDWIDTH_HZ` wide, both sides of zero)."""
+        return self.model_error_force_rms_n / float(np.sqrt(2 * DISTURBANCE_BANDWIDTH_HZ))
+
     def to_dict(self) -> dict[str, Any]:
         return {"design_track": self.track.name, "weighting": self.weighting_name,
                 "force_budget_rms_n": self.force_budget_rms_n, "limit_fraction": self.limit_fraction,
                 "highest_design_frequency_rad_s": self.highest_rad_s, "rolloff_hz": self.rolloff_hz,
                 "rolloff_ratio": self.rolloff_ratio, "model_error_force_rms_n": self.model_error_force_rms_n,
                 "relative_displacement_scale_m": self.relative_displacement_scale_m}
+
+
+def design_noise_and_budget(plant: Plant, design: TrackDesign, noise_rms: np.ndarray, force_limit_n: float | None
+                            ) -> tuple[np.ndarray, float]:
+    """What every design for the track starts from: the sensors' noise rms (one positive value per
+    measured output, in its unit) and the force budget (N rms: ``design``'s, or
+    :func:`force_budget_n` of the hardware's limit); :class:`~railcar.errors.DesignError` when either
+    is missing or wrong."""
+    noise = np.asarray(noise_rms, dtype=float)
+    if noise.shape != (plant.C.shape[0],) or not np.all(noise > 0):
+        raise DesignError(f"a design for the track needs a positive noise rms for each of the {plant.C.shape[0]} "
+                          f"measured outputs, got {noise.tolist()}")
+    budget = design.force_budget_rms_n
+    if budget is None:
+        budget = force_budget_n(force_limit_n, plant.B.shape[1], design.limit_fraction)
+    if budget is None:
+        raise DesignError("a design for the track needs a force budget: give one, or a hardware force limit")
+    return noise, budget
 
 
 def force_budget_n(force_limit_n: float | None, channels: int, fraction: float = DEFAULT_LIMIT_FRACTION
@@ -516,18 +542,10 @@ def design_for_track(plant: Plant, design: TrackDesign, noise_rms: np.ndarray, s
     measured output, in its unit) sampled every ``sample_time_s``, with the hardware's input delay;
     :class:`~railcar.errors.DesignError` when no force weight meets the budget or a Riccati equation
     has no stabilising solution."""
-    noise = np.asarray(noise_rms, dtype=float)
-    if noise.shape != (plant.C.shape[0],) or not np.all(noise > 0):
-        raise DesignError(f"a design for the track needs a positive noise rms for each of the {plant.C.shape[0]} "
-                          f"measured outputs, got {noise.tolist()}")
-    budget = design.force_budget_rms_n
-    if budget is None:
-        budget = force_budget_n(force_limit_n, plant.B.shape[1], design.limit_fraction)
-    if budget is None:
-        raise DesignError("a design for the track needs a force budget: give one, or a hardware force limit")
+    noise, budget = design_noise_and_budget(plant, design, noise_rms, force_limit_n)
     try:
         g = track_generalised_plant(plant, design, input_delay_s)
-        model_noise = g.B_f * (design.model_error_force_rms_n / np.sqrt(2 * DISTURBANCE_BANDWIDTH_HZ))
+        model_noise = g.B_f * design.model_error_force_density_n
         L = _estimator(g, noise, sample_time_s, model_noise)
         low, high = (_gains(g, w, noise, sample_time_s, L) for w in FORCE_WEIGHT_RANGE_N)
         if low.force_rms_n > budget:
