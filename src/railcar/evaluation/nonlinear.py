@@ -844,26 +844,6 @@ def simulate_nonlinear_sampled(loop: NonlinearLoop, implementation: DigitalImple
     return NonlinearRun(time, states, loop, evaluations, commanded, applied)
 
 
-def _controller_steps(digital: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``digital``'s state steps for each set of channels the limit holds, ``(Ad, Bd, H)`` stacked
-    (:attr:`DigitalController.steps <railcar.controllers.sampled.DigitalController.steps>`: the step
-    ``Ad[S] x + Bd[S] y + H[S] limited``); a controller without them holds its anti-windup correction
-    ``B_aw (limited - command)`` over the period, the same step written per set of held channels."""
-    steps = getattr(digital, "steps", None)
-    if steps is not None:
-        return steps
-    n, p, r = digital.Ad.shape[0], digital.Bd.shape[1], digital.Cd.shape[0]
-    if digital.anti_windup is None:
-        return digital.Ad[None], digital.Bd[None], np.zeros((1, n, r))
-    count = 1 << r
-    Ad, Bd, H = np.empty((count, n, n)), np.empty((count, n, p)), np.empty((count, n, r))
-    for held in range(count):
-        correction = digital.anti_windup * np.array([(held >> i) & 1 for i in range(r)], dtype=float)[None, :]
-        Ad[held], Bd[held], H[held] = digital.Ad - correction @ digital.Cd, digital.Bd - correction @ digital.Dd, \
-            correction
-    return Ad, Bd, H
-
-
 def _sampled_compiled(loop: NonlinearLoop, digital: Any, time: np.ndarray, z: np.ndarray, noise: np.ndarray,
                       tolerance: np.ndarray, rtol: float) -> NonlinearRun:
     """:func:`simulate_nonlinear_sampled` by :func:`railcar.dynamics.compiled_loop.sampled_run`: ``digital``'s
@@ -877,7 +857,7 @@ def _sampled_compiled(loop: NonlinearLoop, digital: Any, time: np.ndarray, z: np
     states, commanded, applied, evaluations, failed, status = sampled_run(
         loop.kernel, loop._speed_numbers(), time, np.ascontiguousarray(z, dtype=float),
         np.ascontiguousarray(noise, dtype=float).reshape(time.size, -1),
-        *(np.ascontiguousarray(a, dtype=float) for a in (*_controller_steps(digital), digital.Cd, digital.Dd)),
+        *(np.ascontiguousarray(a, dtype=float) for a in (*digital.steps, digital.Cd, digital.Dd)),
         limit, len(digital.pending), rtol, tolerance, rk45_coefficients())
     if failed >= 0:
         what = _TOO_SMALL if status == -1 else "diverged"
